@@ -1,0 +1,770 @@
+//! The C ABI: every function of the FMI 2.0 common and Co-Simulation API, with the exact
+//! signatures of fmi2FunctionTypes.h. This is the only module with `unsafe` code. Each
+//! function checks its pointers, turns C arguments into slices and strings, hands them to
+//! the safe `Instance`, and never lets a Rust panic unwind into the importer.
+
+#![allow(
+    non_snake_case,
+    non_camel_case_types,
+    non_upper_case_globals,
+    clippy::missing_safety_doc
+)]
+
+use super::instance::{allowed, Instance, Status, StatusValue};
+use super::state::Snapshot;
+use crate::models;
+use libc::{c_char, c_int, c_uint, c_void, size_t};
+use std::ffi::{CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::OnceLock;
+
+pub type fmi2Component = *mut c_void;
+pub type fmi2ComponentEnvironment = *mut c_void;
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = c_uint;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2Char = c_char;
+pub type fmi2String = *const fmi2Char;
+pub type fmi2Byte = c_char;
+pub type fmi2Status = c_int;
+pub type fmi2Type = c_int;
+pub type fmi2StatusKind = c_int;
+
+pub const fmi2OK: fmi2Status = 0;
+pub const fmi2Warning: fmi2Status = 1;
+pub const fmi2Discard: fmi2Status = 2;
+pub const fmi2Error: fmi2Status = 3;
+pub const fmi2Fatal: fmi2Status = 4;
+pub const fmi2Pending: fmi2Status = 5;
+pub const fmi2ModelExchange: fmi2Type = 0;
+pub const fmi2CoSimulation: fmi2Type = 1;
+
+pub type fmi2CallbackLogger = Option<
+    unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    ),
+>;
+pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(size_t, size_t) -> *mut c_void>;
+pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;
+pub type fmi2StepFinished = Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status)>;
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct fmi2CallbackFunctions {
+    pub logger: fmi2CallbackLogger,
+    pub allocateMemory: fmi2CallbackAllocateMemory,
+    pub freeMemory: fmi2CallbackFreeMemory,
+    pub stepFinished: fmi2StepFinished,
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// Marks a live component; cleared on free so that a stale pointer is refused.
+const COMPONENT_MAGIC: u64 = 0x534D_4346_4D55_0001;
+const STATE_MAGIC: u64 = 0x534D_4346_4D55_5354;
+
+struct Component {
+    magic: u64,
+    instance: Instance,
+}
+
+struct StateBox {
+    magic: u64,
+    snapshot: Snapshot,
+}
+
+fn code(s: Status) -> fmi2Status {
+    s as fmi2Status
+}
+
+/// Passes a preformatted message to the importer's logger. The message is the format
+/// string itself (with '%' doubled), so loggers that do not format print it unchanged.
+fn call_logger(
+    cb: &fmi2CallbackFunctions,
+    name: &CStr,
+    status: Status,
+    category: &str,
+    message: &str,
+) {
+    let Some(logger) = cb.logger else { return };
+    let to_c = |s: &str| CString::new(s.replace('\0', " ")).unwrap_or_default();
+    let category = to_c(category);
+    let message = to_c(&message.replace('%', "%%"));
+    // SAFETY: the importer gave us this logger and environment for this instance; all
+    // strings are NUL-terminated and live for the call.
+    unsafe {
+        logger(
+            cb.componentEnvironment,
+            name.as_ptr(),
+            code(status),
+            category.as_ptr(),
+            message.as_ptr(),
+        );
+    }
+}
+
+/// The modelIdentifier this shared library was packaged as (its file name), if it is one.
+/// One library serves every model; inside `<id>.fmu` it must only instantiate `<id>`.
+fn packaged_identifier() -> Option<&'static str> {
+    static ID: OnceLock<Option<String>> = OnceLock::new();
+    ID.get_or_init(|| {
+        let mut info: libc::Dl_info = unsafe { std::mem::zeroed() };
+        let addr = fmi2GetVersion as *const c_void;
+        // SAFETY: dladdr only reads the loader's tables for an address inside this library.
+        if unsafe { libc::dladdr(addr, &mut info) } == 0 || info.dli_fname.is_null() {
+            return None;
+        }
+        let path = unsafe { CStr::from_ptr(info.dli_fname) }
+            .to_string_lossy()
+            .into_owned();
+        let stem = std::path::Path::new(&path)
+            .file_stem()?
+            .to_string_lossy()
+            .into_owned();
+        models::by_identifier(&stem).map(|_| stem)
+    })
+    .as_deref()
+}
+
+/// A C string argument, or None for NULL or invalid UTF-8.
+unsafe fn str_arg<'a>(p: fmi2String) -> Option<&'a str> {
+    if p.is_null() {
+        None
+    } else {
+        CStr::from_ptr(p).to_str().ok()
+    }
+}
+
+/// Runs `f` on the instance behind `c` after checking the pointer, catching any panic.
+unsafe fn with_instance(
+    c: fmi2Component,
+    func: &str,
+    f: impl FnOnce(&mut Instance) -> Status,
+) -> fmi2Status {
+    let Some(comp) = (c as *mut Component).as_mut() else {
+        return fmi2Error;
+    };
+    if comp.magic != COMPONENT_MAGIC {
+        return fmi2Error;
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(&mut comp.instance))) {
+        Ok(s) => code(s),
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            let inst = &mut comp.instance;
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                inst.fatal(func, &format!("internal error: {what}"))
+            }));
+            fmi2Fatal
+        }
+    }
+}
+
+/// A slice from an array argument: NULL is accepted only for n = 0.
+unsafe fn slice<'a, T>(
+    inst: &mut Instance,
+    func: &str,
+    what: &str,
+    p: *const T,
+    n: size_t,
+) -> Result<&'a [T], Status> {
+    if n == 0 {
+        Ok(&[])
+    } else if p.is_null() {
+        Err(inst.error(func, &format!("{what} is NULL but n = {n}")))
+    } else {
+        Ok(std::slice::from_raw_parts(p, n))
+    }
+}
+
+unsafe fn slice_mut<'a, T>(
+    inst: &mut Instance,
+    func: &str,
+    what: &str,
+    p: *mut T,
+    n: size_t,
+) -> Result<&'a mut [T], Status> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if p.is_null() {
+        Err(inst.error(func, &format!("{what} is NULL but n = {n}")))
+    } else {
+        Ok(std::slice::from_raw_parts_mut(p, n))
+    }
+}
+
+macro_rules! try_status {
+    ($e:expr) => {
+        match $e {
+            Ok(v) => v,
+            Err(s) => return s,
+        }
+    };
+}
+
+// ---- inquiry ------------------------------------------------------------------------
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: size_t,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
+    with_instance(c, F, |inst| {
+        let ptrs = try_status!(slice(inst, F, "categories", categories, nCategories));
+        let mut names = Vec::with_capacity(ptrs.len());
+        for (i, &p) in ptrs.iter().enumerate() {
+            match str_arg(p) {
+                Some(s) => names.push(s),
+                None => return inst.error(F, &format!("categories[{i}] is NULL or not UTF-8")),
+            }
+        }
+        inst.set_debug_logging(loggingOn != 0, &names)
+    })
+}
+
+// ---- creation and destruction ---------------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    _fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let Some(cb) = functions.as_ref().copied() else {
+        return std::ptr::null_mut();
+    };
+    if cb.logger.is_none() {
+        return std::ptr::null_mut();
+    }
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let name_str = str_arg(instanceName);
+        let name = CString::new(name_str.unwrap_or("?")).unwrap_or_default();
+        let refuse = |msg: String| {
+            call_logger(
+                &cb,
+                &name,
+                Status::Error,
+                "logStatusError",
+                &format!("fmi2Instantiate: {msg}"),
+            );
+            std::ptr::null_mut()
+        };
+        if name_str.is_none_or(str::is_empty) {
+            return refuse("instanceName is NULL, empty or not UTF-8".into());
+        }
+        if fmuType != fmi2CoSimulation {
+            return refuse(if fmuType == fmi2ModelExchange {
+                "fmuType is fmi2ModelExchange, but this FMU provides Co-Simulation only".into()
+            } else {
+                format!("fmuType {fmuType} is not an fmi2Type")
+            });
+        }
+        let Some(guid) = str_arg(fmuGUID) else {
+            return refuse("fmuGUID is NULL".into());
+        };
+        let entry = match (models::by_guid(guid), packaged_identifier()) {
+            (Some(e), Some(id)) if (e.info)().identifier != id => None,
+            (e, _) => e,
+        };
+        let Some(entry) = entry else {
+            let expected = packaged_identifier()
+                .and_then(models::by_identifier)
+                .map(|e| format!(", expected {}", (e.info)().guid))
+                .unwrap_or_default();
+            return refuse(format!(
+                "fmuGUID '{guid}' does not match this FMU{expected}"
+            ));
+        };
+        let sink_name = name.clone();
+        let sink = Box::new(move |s: Status, cat: &str, msg: &str| {
+            call_logger(&cb, &sink_name, s, cat, msg)
+        });
+        let instance = Instance::new((entry.create)(), loggingOn != 0, sink);
+        instance.log(
+            Status::Ok,
+            "logEvents",
+            &format!(
+                "fmi2Instantiate: {} instantiated",
+                (entry.info)().identifier
+            ),
+        );
+        Box::into_raw(Box::new(Component {
+            magic: COMPONENT_MAGIC,
+            instance,
+        })) as fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let Some(comp) = (c as *mut Component).as_mut() else {
+        return;
+    };
+    if comp.magic != COMPONENT_MAGIC {
+        return;
+    }
+    comp.magic = 0;
+    let boxed = Box::from_raw(comp as *mut Component);
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+// ---- initialization, termination, reset -------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    with_instance(c, "fmi2SetupExperiment", |inst| {
+        inst.setup_experiment(
+            (toleranceDefined != 0).then_some(tolerance),
+            startTime,
+            (stopTimeDefined != 0).then_some(stopTime),
+        )
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2EnterInitializationMode", |inst| {
+        inst.enter_initialization_mode()
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2ExitInitializationMode", |inst| {
+        inst.exit_initialization_mode()
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2Terminate", |inst| inst.terminate())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    with_instance(c, "fmi2Reset", |inst| inst.reset())
+}
+
+// ---- getting and setting values -----------------------------------------------------------
+
+macro_rules! getter {
+    ($name:ident, $t:ty, $method:ident) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: size_t,
+            value: *mut $t,
+        ) -> fmi2Status {
+            const F: &str = stringify!($name);
+            with_instance(c, F, |inst| {
+                let vrs = try_status!(slice(inst, F, "the value reference array", vr, nvr));
+                let values = try_status!(slice_mut(inst, F, "the value array", value, nvr));
+                inst.$method(vrs, values)
+            })
+        }
+    };
+}
+
+macro_rules! setter {
+    ($name:ident, $t:ty, $method:ident) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: size_t,
+            value: *const $t,
+        ) -> fmi2Status {
+            const F: &str = stringify!($name);
+            with_instance(c, F, |inst| {
+                let vrs = try_status!(slice(inst, F, "the value reference array", vr, nvr));
+                let values = try_status!(slice(inst, F, "the value array", value, nvr));
+                inst.$method(vrs, values)
+            })
+        }
+    };
+}
+
+getter!(fmi2GetReal, fmi2Real, get_real);
+getter!(fmi2GetInteger, fmi2Integer, get_integer);
+getter!(fmi2GetBoolean, fmi2Boolean, get_boolean);
+setter!(fmi2SetReal, fmi2Real, set_real);
+setter!(fmi2SetInteger, fmi2Integer, set_integer);
+setter!(fmi2SetBoolean, fmi2Boolean, set_boolean);
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: size_t,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2GetString";
+    with_instance(c, F, |inst| {
+        let vrs = try_status!(slice(inst, F, "the value reference array", vr, nvr));
+        try_status!(slice_mut(inst, F, "the value array", value, nvr));
+        inst.get_string(vrs)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: size_t,
+    value: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetString";
+    with_instance(c, F, |inst| {
+        let vrs = try_status!(slice(inst, F, "the value reference array", vr, nvr));
+        try_status!(slice(inst, F, "the value array", value, nvr));
+        inst.set_string(vrs)
+    })
+}
+
+// ---- FMU state -----------------------------------------------------------------------------
+
+unsafe fn state_arg<'a>(
+    inst: &mut Instance,
+    func: &str,
+    s: fmi2FMUstate,
+) -> Result<&'a mut StateBox, Status> {
+    match (s as *mut StateBox).as_mut() {
+        Some(b) if b.magic == STATE_MAGIC => Ok(b),
+        Some(_) => Err(inst.error(
+            func,
+            "FMUstate is not an FMU state of this FMU (or was freed)",
+        )),
+        None => Err(inst.error(func, "FMUstate is NULL")),
+    }
+}
+
+fn new_state(snapshot: Snapshot) -> fmi2FMUstate {
+    Box::into_raw(Box::new(StateBox {
+        magic: STATE_MAGIC,
+        snapshot,
+    })) as fmi2FMUstate
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
+    with_instance(c, F, |inst| {
+        let Some(slot) = FMUstate.as_mut() else {
+            return inst.error(F, "the FMUstate pointer is NULL");
+        };
+        if slot.is_null() {
+            let s = try_status!(inst.snapshot(F));
+            *slot = new_state(s);
+            Status::Ok
+        } else {
+            let b = try_status!(state_arg(inst, F, *slot));
+            inst.snapshot_into(F, &mut b.snapshot)
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
+    with_instance(c, F, |inst| {
+        let b = try_status!(state_arg(inst, F, FMUstate));
+        inst.restore(&b.snapshot)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
+    with_instance(c, F, |inst| {
+        try_status!(inst.begin(F, allowed::ANY_BUT_FATAL));
+        let Some(slot) = FMUstate.as_mut() else {
+            return inst.error(F, "the FMUstate pointer is NULL");
+        };
+        if slot.is_null() {
+            return Status::Ok; // nothing to free, as the standard allows
+        }
+        let b = try_status!(state_arg(inst, F, *slot));
+        b.magic = 0;
+        drop(Box::from_raw(b as *mut StateBox));
+        *slot = std::ptr::null_mut();
+        Status::Ok
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut size_t,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    with_instance(c, F, |inst| {
+        let b = try_status!(state_arg(inst, F, FMUstate));
+        let Some(size) = size.as_mut() else {
+            return inst.error(F, "size is NULL");
+        };
+        *size = try_status!(inst.serialize(F, &b.snapshot)).len();
+        Status::Ok
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: size_t,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    with_instance(c, F, |inst| {
+        let b = try_status!(state_arg(inst, F, FMUstate));
+        let bytes = try_status!(inst.serialize(F, &b.snapshot));
+        if size != bytes.len() {
+            return inst.error(
+                F,
+                &format!(
+                    "size = {size} but the state needs {} bytes (fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                ),
+            );
+        }
+        let out = try_status!(slice_mut(
+            inst,
+            F,
+            "serializedState",
+            serializedState as *mut u8,
+            size
+        ));
+        out.copy_from_slice(&bytes);
+        Status::Ok
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: size_t,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    with_instance(c, F, |inst| {
+        let bytes = try_status!(slice(
+            inst,
+            F,
+            "serializedState",
+            serializedState as *const u8,
+            size
+        ));
+        let Some(slot) = FMUstate.as_mut() else {
+            return inst.error(F, "the FMUstate pointer is NULL");
+        };
+        if !slot.is_null() {
+            try_status!(state_arg(inst, F, *slot));
+        }
+        let s = try_status!(inst.deserialize(bytes));
+        if slot.is_null() {
+            *slot = new_state(s);
+        } else {
+            (*(*slot as *mut StateBox)).snapshot = s;
+        }
+        Status::Ok
+    })
+}
+
+// ---- not provided (capability flags false) -------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: size_t,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: size_t,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    with_instance(c, F, |inst| {
+        inst.unsupported(F, allowed::GET, "directional derivatives are")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: size_t,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    with_instance(c, F, |inst| {
+        inst.unsupported(
+            F,
+            allowed::SET,
+            "input derivatives (canInterpolateInputs) are",
+        )
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: size_t,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    with_instance(c, F, |inst| {
+        inst.unsupported(
+            F,
+            allowed::OUTPUT_DERIVATIVES,
+            "output derivatives (maxOutputDerivativeOrder = 0) are",
+        )
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2CancelStep";
+    // No step is ever in progress (canRunAsynchronuously = false): always out of sequence.
+    with_instance(c, F, |inst| {
+        inst.unsupported(F, allowed::NONE, "asynchronous steps are")
+    })
+}
+
+// ---- stepping and status ---------------------------------------------------------------------
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    with_instance(c, "fmi2DoStep", |inst| {
+        inst.do_step(currentCommunicationPoint, communicationStepSize)
+    })
+}
+
+/// Shared body of the fmi2Get*Status functions.
+unsafe fn status_query<T>(
+    c: fmi2Component,
+    func: &str,
+    kind: fmi2StatusKind,
+    out: *mut T,
+    put: impl FnOnce(StatusValue, &mut T) -> bool,
+) -> fmi2Status {
+    with_instance(c, func, |inst| {
+        let Some(out) = out.as_mut() else {
+            return inst.error(func, "the value pointer is NULL");
+        };
+        let v = try_status!(inst.get_status(func, kind));
+        if put(v, out) {
+            Status::Ok
+        } else {
+            Status::Discard
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    status_query(c, "fmi2GetStatus", s, value, |_, _| false)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    status_query(c, "fmi2GetRealStatus", s, value, |v, out| match v {
+        StatusValue::Real(x) => {
+            *out = x;
+            true
+        }
+        StatusValue::Boolean(_) => false,
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    status_query(c, "fmi2GetIntegerStatus", s, value, |_, _| false)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    status_query(c, "fmi2GetBooleanStatus", s, value, |v, out| match v {
+        StatusValue::Boolean(b) => {
+            *out = b as fmi2Boolean;
+            true
+        }
+        StatusValue::Real(_) => false,
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    status_query(c, "fmi2GetStringStatus", s, value, |_, _| false)
+}

@@ -1,0 +1,705 @@
+//! One FMU instance, generic over the model: the FMI 2.0 Co-Simulation state machine,
+//! every argument and value check, and logging. Safe Rust: the C layer hands it slices
+//! and strings, and gets back a `Status`.
+
+use super::state::{self, Snapshot};
+use crate::model::{
+    Causality, DynModel, ModelInfo, StepResult, VarInfo, VarType, Variability, Vars,
+};
+
+/// Mirrors fmi2Status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// States of the FMI 2.0 Co-Simulation state machine that this FMU can be in. (There is
+/// no asynchronous step, so stepInProgress and stepCanceled never occur.)
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated = 0,
+    InitializationMode = 1,
+    StepComplete = 2,
+    StepFailed = 3,
+    Terminated = 4,
+    Error = 5,
+    Fatal = 6,
+}
+
+impl Phase {
+    pub fn from_code(c: u8) -> Option<Phase> {
+        use Phase::*;
+        [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+            Fatal,
+        ]
+        .into_iter()
+        .find(|p| *p as u8 == c)
+    }
+    fn name(self) -> &'static str {
+        match self {
+            Phase::Instantiated => "Instantiated",
+            Phase::InitializationMode => "InitializationMode",
+            Phase::StepComplete => "StepComplete",
+            Phase::StepFailed => "StepFailed",
+            Phase::Terminated => "Terminated",
+            Phase::Error => "Error",
+            Phase::Fatal => "Fatal",
+        }
+    }
+}
+
+/// Phases in which each group of functions may be called (FMI 2.0, section 4.2.4).
+pub mod allowed {
+    use super::Phase::{self, *};
+    pub const ANY_BUT_FATAL: &[Phase] = &[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    pub const SETUP: &[Phase] = &[Instantiated];
+    pub const EXIT_INIT: &[Phase] = &[InitializationMode];
+    pub const TERMINATE: &[Phase] = &[StepComplete, StepFailed];
+    pub const GET: &[Phase] = &[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    pub const SET: &[Phase] = &[Instantiated, InitializationMode, StepComplete];
+    pub const DO_STEP: &[Phase] = &[StepComplete];
+    pub const OUTPUT_DERIVATIVES: &[Phase] = &[StepComplete, StepFailed, Terminated, Error];
+    pub const STATUS: &[Phase] = &[StepComplete, StepFailed, Terminated];
+    pub const NONE: &[Phase] = &[];
+}
+
+/// fmi2StatusKind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatusKind {
+    DoStepStatus,
+    PendingStatus,
+    LastSuccessfulTime,
+    Terminated,
+}
+
+impl StatusKind {
+    pub fn from_code(c: i32) -> Option<StatusKind> {
+        match c {
+            0 => Some(StatusKind::DoStepStatus),
+            1 => Some(StatusKind::PendingStatus),
+            2 => Some(StatusKind::LastSuccessfulTime),
+            3 => Some(StatusKind::Terminated),
+            _ => None,
+        }
+    }
+}
+
+/// Receives every message: (status, category, preformatted message).
+pub type LogSink = Box<dyn Fn(Status, &str, &str)>;
+
+/// Relative tolerance when comparing a communication point with the instance's time and
+/// the end of a step with the stop time.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+pub struct Instance {
+    info: &'static ModelInfo,
+    model: Box<dyn DynModel>,
+    vars: Vars,
+    phase: Phase,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    /// Outputs are stale: recompute before the next read.
+    dirty: bool,
+    log_sink: LogSink,
+    /// Enabled flag per declared log category, in XML order.
+    log_enabled: Vec<bool>,
+}
+
+/// The result type of the checks inside one call: Err carries the status to return.
+type Check<T = ()> = Result<T, Status>;
+
+impl Instance {
+    pub fn new(model: Box<dyn DynModel>, logging_on: bool, log_sink: LogSink) -> Instance {
+        let info = model.info();
+        let mut inst = Instance {
+            info,
+            vars: Vars::new(info),
+            model,
+            phase: Phase::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            dirty: true,
+            log_sink,
+            log_enabled: Vec::new(),
+        };
+        inst.log_enabled = info
+            .log_categories
+            .iter()
+            .map(|(name, _)| logging_on || name.starts_with("logStatus"))
+            .collect();
+        inst
+    }
+
+    pub fn info(&self) -> &'static ModelInfo {
+        self.info
+    }
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    // ---- logging -------------------------------------------------------------------
+
+    fn category_enabled(&self, category: &str) -> bool {
+        self.info
+            .log_categories
+            .iter()
+            .position(|(n, _)| *n == category)
+            .is_some_and(|i| self.log_enabled[i])
+    }
+
+    /// Logs `message` under `category` if that category is enabled.
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        if self.category_enabled(category) {
+            (self.log_sink)(status, category, message);
+        }
+    }
+
+    fn trace(&self, f: impl FnOnce() -> String) {
+        if self.category_enabled("logCalls") {
+            (self.log_sink)(Status::Ok, "logCalls", &f());
+        }
+    }
+
+    fn event(&self, f: impl FnOnce() -> String) {
+        if self.category_enabled("logEvents") {
+            (self.log_sink)(Status::Ok, "logEvents", &f());
+        }
+    }
+
+    /// Logs an error of function `func`, moves to the Error state and returns fmi2Error.
+    pub fn error(&mut self, func: &str, message: &str) -> Status {
+        self.log(
+            Status::Error,
+            "logStatusError",
+            &format!("{func}: {message}"),
+        );
+        if self.phase != Phase::Fatal {
+            self.phase = Phase::Error;
+        }
+        Status::Error
+    }
+
+    /// Logs a fatal error (an internal failure) and makes the instance unusable.
+    pub fn fatal(&mut self, func: &str, message: &str) -> Status {
+        self.log(
+            Status::Fatal,
+            "logStatusFatal",
+            &format!("{func}: {message}"),
+        );
+        self.phase = Phase::Fatal;
+        Status::Fatal
+    }
+
+    /// Every call starts here: the call-sequence check of the standard's state machine.
+    pub fn begin(&mut self, func: &str, allowed: &[Phase]) -> Check {
+        self.trace(|| format!("{func} called in state {}", self.phase.name()));
+        if allowed.contains(&self.phase) {
+            Ok(())
+        } else if self.phase == Phase::Fatal {
+            self.log(Status::Fatal, "logStatusFatal", &format!("{func}: the instance is in state Fatal after an internal error; only fmi2FreeInstance is allowed"));
+            Err(Status::Fatal)
+        } else {
+            let phase = self.phase.name();
+            Err(self.error(
+                func,
+                &format!("illegal call sequence: {func} is not allowed in state {phase}"),
+            ))
+        }
+    }
+
+    /// The call is part of the API but this FMU does not provide it (its flag is false).
+    pub fn unsupported(&mut self, func: &str, allowed: &[Phase], what: &str) -> Status {
+        if let Err(s) = self.begin(func, allowed) {
+            return s;
+        }
+        self.error(
+            func,
+            &format!("{what} not supported by this FMU (see its capability flags)"),
+        )
+    }
+
+    // ---- logging control -----------------------------------------------------------
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        const F: &str = "fmi2SetDebugLogging";
+        if let Err(s) = self.begin(F, allowed::ANY_BUT_FATAL) {
+            return s;
+        }
+        if categories.is_empty() {
+            self.log_enabled.iter_mut().for_each(|e| *e = on);
+            return Status::Ok;
+        }
+        let mut idx = Vec::with_capacity(categories.len());
+        for c in categories {
+            match self.info.log_categories.iter().position(|(n, _)| n == c) {
+                Some(i) => idx.push(i),
+                None => {
+                    let known: Vec<&str> = self.info.log_categories.iter().map(|c| c.0).collect();
+                    return self.error(
+                        F,
+                        &format!(
+                            "unknown log category '{c}'; the categories are {}",
+                            known.join(", ")
+                        ),
+                    );
+                }
+            }
+        }
+        idx.into_iter().for_each(|i| self.log_enabled[i] = on);
+        Status::Ok
+    }
+
+    // ---- life cycle ----------------------------------------------------------------
+
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        const F: &str = "fmi2SetupExperiment";
+        if let Err(s) = self.begin(F, allowed::SETUP) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.error(F, &format!("startTime = {start} is not a finite number"));
+        }
+        if let Some(t) = tolerance {
+            if !(t.is_finite() && t >= 0.0) {
+                return self.error(F, &format!("tolerance = {t} must be a finite number >= 0"));
+            }
+        }
+        if let Some(stop) = stop {
+            if !stop.is_finite() || stop < start {
+                return self.error(
+                    F,
+                    &format!("stopTime = {stop} must be finite and not before startTime = {start}"),
+                );
+            }
+        }
+        self.start_time = start;
+        self.time = start;
+        self.stop_time = stop;
+        Status::Ok
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.begin("fmi2EnterInitializationMode", allowed::SETUP) {
+            return s;
+        }
+        self.time = self.start_time;
+        self.phase = Phase::InitializationMode;
+        self.dirty = true;
+        Status::Ok
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if let Err(s) = self.begin(F, allowed::EXIT_INIT) {
+            return s;
+        }
+        if let Err(e) = self.model.initialize(&mut self.vars, self.start_time) {
+            return self.error(F, &format!("initialization failed: {e}"));
+        }
+        self.dirty = true;
+        self.phase = Phase::StepComplete;
+        self.event(|| format!("initialized at t = {}", self.time));
+        Status::Ok
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.begin("fmi2Terminate", allowed::TERMINATE) {
+            return s;
+        }
+        self.phase = Phase::Terminated;
+        Status::Ok
+    }
+
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.begin("fmi2Reset", allowed::ANY_BUT_FATAL) {
+            return s;
+        }
+        self.vars = Vars::new(self.info);
+        self.model = self.model_new();
+        self.phase = Phase::Instantiated;
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.dirty = true;
+        Status::Ok
+    }
+
+    fn model_new(&self) -> Box<dyn DynModel> {
+        let entry = crate::models::by_identifier(self.info.identifier).expect("registered model");
+        (entry.create)()
+    }
+
+    // ---- variable access -------------------------------------------------------------
+
+    fn variable(&mut self, func: &str, vr: u32, ty: VarType) -> Check<&'static VarInfo> {
+        let info = self.info;
+        match info.variable(vr as usize) {
+            Some(v) if v.ty == ty => Ok(v),
+            Some(v) => Err(self.error(
+                func,
+                &format!(
+                    "value reference {vr} is '{}', a {:?} variable, not {ty:?}",
+                    v.name, v.ty
+                ),
+            )),
+            None => Err(self.error(
+                func,
+                &format!(
+                    "value reference {vr} is not a variable of {}",
+                    info.identifier
+                ),
+            )),
+        }
+    }
+
+    /// Brings the outputs up to date before they are read.
+    fn refresh(&mut self, func: &str) -> Check {
+        if !self.dirty {
+            return Ok(());
+        }
+        let r = if self.phase == Phase::InitializationMode {
+            self.model.initialize(&mut self.vars, self.start_time)
+        } else {
+            self.model.update_outputs(&mut self.vars, self.time)
+        };
+        match r {
+            Ok(()) => {
+                self.dirty = false;
+                Ok(())
+            }
+            Err(e) => Err(self.error(func, &format!("could not compute the outputs: {e}"))),
+        }
+    }
+
+    fn get_values(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        mut put: impl FnMut(usize, f64),
+    ) -> Status {
+        if let Err(s) = self.begin(func, allowed::GET) {
+            return s;
+        }
+        for &vr in vrs {
+            if let Err(s) = self.variable(func, vr, ty) {
+                return s;
+            }
+        }
+        if let Err(s) = self.refresh(func) {
+            return s;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            put(i, self.vars.get(vr as usize));
+        }
+        Status::Ok
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
+        self.get_values("fmi2GetReal", VarType::Real, vrs, |i, x| values[i] = x)
+    }
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
+        self.get_values("fmi2GetInteger", VarType::Integer, vrs, |i, x| {
+            values[i] = x as i32
+        })
+    }
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
+        self.get_values("fmi2GetBoolean", VarType::Boolean, vrs, |i, x| {
+            values[i] = (x != 0.0) as i32
+        })
+    }
+    /// No model has String variables: any value reference is unknown.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Status {
+        self.get_values("fmi2GetString", VarType::String, vrs, |_, _| {})
+    }
+
+    /// Why variable `v` may not be set in the current phase, if it may not.
+    fn settable(&self, v: &VarInfo) -> Result<(), String> {
+        let ok = match (v.causality, self.phase) {
+            (Causality::Input, _) => true,
+            (Causality::Parameter, Phase::Instantiated | Phase::InitializationMode) => {
+                v.variability != Variability::Constant
+            }
+            (Causality::Parameter, _) => v.variability == Variability::Tunable,
+            _ => false,
+        };
+        if ok {
+            return Ok(());
+        }
+        Err(match v.causality {
+            Causality::Parameter if v.variability == Variability::Fixed => {
+                format!("'{}' is a fixed parameter: it can be set only before fmi2ExitInitializationMode", v.name)
+            }
+            c => format!("'{}' has causality {c:?} and cannot be set", v.name),
+        })
+    }
+
+    /// Checks a value for variable `v`: finite, declared range, then the model's own check.
+    fn check_value(&self, v: &VarInfo, x: f64) -> Result<(), String> {
+        if !x.is_finite() {
+            return Err(format!("'{}' = {x} is not a finite number", v.name));
+        }
+        if let Some(min) = v.min {
+            if x < min {
+                return Err(format!("'{}' = {x} is below its minimum {min}", v.name));
+            }
+        }
+        if let Some(max) = v.max {
+            if x > max {
+                return Err(format!("'{}' = {x} is above its maximum {max}", v.name));
+            }
+        }
+        self.model
+            .check(v.vr, x)
+            .map_err(|e| format!("'{}' = {x}: {e}", v.name))
+    }
+
+    /// Checks all values first and writes none unless all are good.
+    fn set_values(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        value: impl Fn(usize) -> Result<f64, String>,
+    ) -> Status {
+        if let Err(s) = self.begin(func, allowed::SET) {
+            return s;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let v = match self.variable(func, vr, ty) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            let checked = self
+                .settable(v)
+                .and_then(|()| value(i))
+                .and_then(|x| self.check_value(v, x));
+            if let Err(e) = checked {
+                return self.error(func, &e);
+            }
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let x = value(i).expect("checked above");
+            self.vars.set(vr as usize, x);
+        }
+        if !vrs.is_empty() {
+            self.dirty = true;
+        }
+        Status::Ok
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        self.set_values("fmi2SetReal", VarType::Real, vrs, |i| Ok(values[i]))
+    }
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.set_values("fmi2SetInteger", VarType::Integer, vrs, |i| {
+            Ok(f64::from(values[i]))
+        })
+    }
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.set_values("fmi2SetBoolean", VarType::Boolean, vrs, |i| {
+            match values[i] {
+                0 => Ok(0.0),
+                1 => Ok(1.0),
+                b => Err(format!(
+                    "{b} is not an fmi2Boolean (fmi2True = 1, fmi2False = 0)"
+                )),
+            }
+        })
+    }
+    pub fn set_string(&mut self, vrs: &[u32]) -> Status {
+        self.set_values("fmi2SetString", VarType::String, vrs, |_| {
+            Err("no String variables".into())
+        })
+    }
+
+    // ---- stepping ----------------------------------------------------------------------
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.begin(F, allowed::DO_STEP) {
+            return s;
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return self.error(
+                F,
+                &format!("communicationStepSize = {h} must be a finite number > 0"),
+            );
+        }
+        let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if !t.is_finite() || (t - self.time).abs() > tol {
+            return self.error(
+                F,
+                &format!(
+                    "currentCommunicationPoint = {t} does not match the FMU's time {}",
+                    self.time
+                ),
+            );
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return self.error(
+                    F,
+                    &format!("the step from {t} by {h} ends after stopTime = {stop}"),
+                );
+            }
+        }
+        match self.model.step(&mut self.vars, t, h) {
+            StepResult::Done => {
+                self.time = t + h;
+                self.dirty = true;
+                Status::Ok
+            }
+            StepResult::Stopped { time, reason } => {
+                self.time = time;
+                self.dirty = true;
+                self.phase = Phase::StepFailed;
+                self.log(
+                    Status::Discard,
+                    "logStatusDiscard",
+                    &format!("{F}: the step from {t} by {h} stopped at t = {time}: {reason}"),
+                );
+                Status::Discard
+            }
+            StepResult::Failed(reason) => self.error(F, &reason),
+        }
+    }
+
+    pub fn get_status(&mut self, func: &str, kind: i32) -> Check<StatusValue> {
+        self.begin(func, allowed::STATUS)?;
+        let Some(k) = StatusKind::from_code(kind) else {
+            return Err(self.error(func, &format!("{kind} is not an fmi2StatusKind")));
+        };
+        let value = match (func, k) {
+            ("fmi2GetRealStatus", StatusKind::LastSuccessfulTime) => StatusValue::Real(self.time),
+            ("fmi2GetBooleanStatus", StatusKind::Terminated) => {
+                // After a discarded step the model cannot continue (a singularity).
+                StatusValue::Boolean(self.phase == Phase::StepFailed)
+            }
+            _ => {
+                self.log(
+                    Status::Discard,
+                    "logStatusDiscard",
+                    &format!("{func}: status {k:?} is not available (this FMU has no asynchronous steps)"),
+                );
+                return Err(Status::Discard);
+            }
+        };
+        Ok(value)
+    }
+
+    // ---- FMU state -------------------------------------------------------------------
+
+    pub fn snapshot(&mut self, func: &str) -> Check<Snapshot> {
+        self.begin(func, allowed::ANY_BUT_FATAL)?;
+        Ok(Snapshot {
+            identifier: self.info.identifier,
+            phase: self.phase,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            dirty: self.dirty,
+            vars: self.vars.clone(),
+            model: self.model.clone_box(),
+        })
+    }
+
+    /// Overwrites `target` with the current state, reusing its memory.
+    pub fn snapshot_into(&mut self, func: &str, target: &mut Snapshot) -> Status {
+        match self.snapshot(func) {
+            Ok(s) => {
+                *target = s;
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    }
+
+    pub fn restore(&mut self, s: &Snapshot) -> Status {
+        const F: &str = "fmi2SetFMUstate";
+        if let Err(st) = self.begin(F, allowed::ANY_BUT_FATAL) {
+            return st;
+        }
+        if s.identifier != self.info.identifier {
+            return self.error(
+                F,
+                &format!(
+                    "the FMU state belongs to model {}, not {}",
+                    s.identifier, self.info.identifier
+                ),
+            );
+        }
+        self.phase = s.phase;
+        self.time = s.time;
+        self.start_time = s.start_time;
+        self.stop_time = s.stop_time;
+        self.dirty = s.dirty;
+        self.vars = s.vars.clone();
+        self.model = s.model.clone_box();
+        Status::Ok
+    }
+
+    pub fn serialize(&mut self, func: &str, s: &Snapshot) -> Check<Vec<u8>> {
+        self.begin(func, allowed::ANY_BUT_FATAL)?;
+        if s.identifier != self.info.identifier {
+            return Err(self.error(
+                func,
+                &format!(
+                    "the FMU state belongs to model {}, not {}",
+                    s.identifier, self.info.identifier
+                ),
+            ));
+        }
+        Ok(state::serialize(self.info, s))
+    }
+
+    pub fn deserialize(&mut self, bytes: &[u8]) -> Check<Snapshot> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.begin(F, allowed::ANY_BUT_FATAL)?;
+        let mut model = self.model_new();
+        match state::deserialize(self.info, bytes, &mut model) {
+            Ok(s) => Ok(s),
+            Err(e) => Err(self.error(F, &format!("the serialized FMU state is invalid: {e}"))),
+        }
+    }
+}
+
+/// The value returned by one of the fmi2Get*Status functions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StatusValue {
+    Real(f64),
+    Boolean(bool),
+}

@@ -1,0 +1,5 @@
+//! The generic FMI 2.0 Co-Simulation layer shared by every model.
+
+pub mod ffi;
+pub mod instance;
+pub mod state;

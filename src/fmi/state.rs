@@ -1,0 +1,192 @@
+//! FMU states (fmi2GetFMUstate and friends) and their portable byte format.
+//!
+//! Format version 1, all numbers little-endian:
+//! magic "SMCFMUST", u16 version, u16 + bytes model identifier, u16 + bytes GUID,
+//! u8 phase, f64 time, f64 start time, u8 stop defined, f64 stop time, u8 outputs stale,
+//! u32 n + n f64 variable values (by value reference), u32 m + m f64 internal model state,
+//! u32 CRC-32 of everything before it. Nothing is a raw struct copy or a pointer.
+
+use super::instance::Phase;
+use crate::model::{DynModel, ModelInfo, VarType, Vars};
+
+pub const MAGIC: &[u8; 8] = b"SMCFMUST";
+pub const FORMAT_VERSION: u16 = 1;
+
+/// A saved instance state.
+pub struct Snapshot {
+    pub identifier: &'static str,
+    pub phase: Phase,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub dirty: bool,
+    pub vars: Vars,
+    pub model: Box<dyn DynModel>,
+}
+
+pub fn serialize(info: &ModelInfo, s: &Snapshot) -> Vec<u8> {
+    let mut internal = Vec::new();
+    s.model.save(&mut internal);
+    let mut b = Vec::with_capacity(64 + 8 * (s.vars.values().len() + internal.len()));
+    b.extend_from_slice(MAGIC);
+    b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    for text in [info.identifier, info.guid] {
+        b.extend_from_slice(&(text.len() as u16).to_le_bytes());
+        b.extend_from_slice(text.as_bytes());
+    }
+    b.push(s.phase as u8);
+    b.extend_from_slice(&s.time.to_le_bytes());
+    b.extend_from_slice(&s.start_time.to_le_bytes());
+    b.push(s.stop_time.is_some() as u8);
+    b.extend_from_slice(&s.stop_time.unwrap_or(0.0).to_le_bytes());
+    b.push(s.dirty as u8);
+    for list in [s.vars.values(), &internal[..]] {
+        b.extend_from_slice(&(list.len() as u32).to_le_bytes());
+        for x in list {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    let crc = crc32fast::hash(&b);
+    b.extend_from_slice(&crc.to_le_bytes());
+    b
+}
+
+/// Reads fields from the front of a byte slice, failing on a short buffer.
+struct Reader<'a> {
+    bytes: &'a [u8],
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        if self.bytes.len() < n {
+            return Err("the buffer ends early".into());
+        }
+        let (head, rest) = self.bytes.split_at(n);
+        self.bytes = rest;
+        Ok(head)
+    }
+    fn u8(&mut self) -> Result<u8, String> {
+        Ok(self.take(1)?[0])
+    }
+    fn u16(&mut self) -> Result<u16, String> {
+        Ok(u16::from_le_bytes(self.take(2)?.try_into().unwrap()))
+    }
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap()))
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
+    fn text(&mut self) -> Result<&'a [u8], String> {
+        let n = self.u16()? as usize;
+        self.take(n)
+    }
+    fn f64s(&mut self, max: usize) -> Result<Vec<f64>, String> {
+        let n = self.u32()? as usize;
+        if n > max || n * 8 > self.bytes.len() {
+            return Err(format!("a list of {n} numbers does not fit the buffer"));
+        }
+        (0..n).map(|_| self.f64()).collect()
+    }
+    fn flag(&mut self, what: &str) -> Result<bool, String> {
+        match self.u8()? {
+            0 => Ok(false),
+            1 => Ok(true),
+            b => Err(format!("{what} flag is {b}, not 0 or 1")),
+        }
+    }
+}
+
+/// Parses and validates a buffer written by `serialize` for model `info`. `model` is a
+/// fresh model that receives the internal state.
+pub fn deserialize(
+    info: &'static ModelInfo,
+    bytes: &[u8],
+    model: &mut Box<dyn DynModel>,
+) -> Result<Snapshot, String> {
+    if bytes.len() < MAGIC.len() + 6 {
+        return Err(format!(
+            "{} bytes is too short for an FMU state",
+            bytes.len()
+        ));
+    }
+    if &bytes[..MAGIC.len()] != MAGIC {
+        return Err("it does not start with the smc-fmu state marker".into());
+    }
+    let (body, crc) = bytes.split_at(bytes.len() - 4);
+    if crc32fast::hash(body).to_le_bytes() != crc {
+        return Err("its checksum does not match (truncated or corrupted)".into());
+    }
+    let mut r = Reader {
+        bytes: &body[MAGIC.len()..],
+    };
+    let version = r.u16()?;
+    if version != FORMAT_VERSION {
+        return Err(format!(
+            "format version {version} is not the supported version {FORMAT_VERSION}"
+        ));
+    }
+    let id = r.text()?;
+    if id != info.identifier.as_bytes() {
+        return Err(format!(
+            "it was saved by model '{}', not {}",
+            String::from_utf8_lossy(id),
+            info.identifier
+        ));
+    }
+    if r.text()? != info.guid.as_bytes() {
+        return Err(format!(
+            "it was saved by another version (GUID) of {}",
+            info.identifier
+        ));
+    }
+    let phase = r.u8()?;
+    let phase = Phase::from_code(phase)
+        .filter(|p| *p != Phase::Fatal)
+        .ok_or(format!("state code {phase} is not valid"))?;
+    let time = r.f64()?;
+    let start_time = r.f64()?;
+    let stop_defined = r.flag("stop time")?;
+    let stop = r.f64()?;
+    let dirty = r.flag("outputs stale")?;
+    if !(time.is_finite() && start_time.is_finite() && stop.is_finite()) {
+        return Err("its times are not finite".into());
+    }
+    let values = r.f64s(info.variables.len())?;
+    if values.len() != info.variables.len() {
+        return Err(format!(
+            "it holds {} variables, {} has {}",
+            values.len(),
+            info.identifier,
+            info.variables.len()
+        ));
+    }
+    for (v, x) in info.variables.iter().zip(&values) {
+        let ok = match v.ty {
+            VarType::Real => x.is_finite(),
+            VarType::Integer => x.fract() == 0.0 && (i32::MIN as f64..=i32::MAX as f64).contains(x),
+            VarType::Boolean => *x == 0.0 || *x == 1.0,
+            VarType::String => false,
+        };
+        if !ok {
+            return Err(format!("'{}' has the invalid value {x}", v.name));
+        }
+    }
+    let internal = r.f64s(1 << 20)?;
+    if !r.bytes.is_empty() {
+        return Err(format!("{} bytes are left over", r.bytes.len()));
+    }
+    model.restore(&internal)?;
+    let mut vars = Vars::new(info);
+    vars.replace(&values);
+    Ok(Snapshot {
+        identifier: info.identifier,
+        phase,
+        time,
+        start_time,
+        stop_time: stop_defined.then_some(stop),
+        dirty,
+        vars,
+        model: model.clone_box(),
+    })
+}

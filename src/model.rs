@@ -1,0 +1,210 @@
+//! What a model is to the FMI layer: a table of variables (generated from its XML), a
+//! store of their values, and the `Model` trait with the model's pure logic. Nothing here
+//! knows about C or FMI status codes.
+
+/// Type of a scalar variable, as declared in the XML.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// One row of a model's variable table. The value reference is the row's position.
+#[derive(Debug)]
+pub struct VarInfo {
+    pub name: &'static str,
+    pub vr: usize,
+    pub ty: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// Start value; Integer and Boolean (0/1) values are stored exactly as f64.
+    pub start: f64,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub unit: &'static str,
+    pub description: &'static str,
+}
+
+#[derive(Debug)]
+pub struct DefaultExperiment {
+    pub start: f64,
+    pub stop: f64,
+    pub step: f64,
+}
+
+/// Everything the FMI layer and the packager know about a model, from its XML.
+#[derive(Debug)]
+pub struct ModelInfo {
+    pub identifier: &'static str,
+    pub guid: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub variables: &'static [VarInfo],
+    pub log_categories: &'static [(&'static str, &'static str)],
+    /// (output vr, input vr) pairs from ModelStructure/Outputs.
+    pub direct_feedthrough: &'static [(usize, usize)],
+    pub default_experiment: DefaultExperiment,
+    pub model_description_xml: &'static str,
+}
+
+impl ModelInfo {
+    pub fn variable(&self, vr: usize) -> Option<&'static VarInfo> {
+        self.variables.get(vr)
+    }
+}
+
+/// The values of all variables of one instance, indexed by value reference.
+/// Integers and Booleans are held exactly as f64 (every i32 is representable).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vars {
+    values: Vec<f64>,
+}
+
+impl Vars {
+    /// All variables at their start values.
+    pub fn new(info: &ModelInfo) -> Self {
+        Vars {
+            values: info.variables.iter().map(|v| v.start).collect(),
+        }
+    }
+    pub fn get(&self, vr: usize) -> f64 {
+        self.values[vr]
+    }
+    pub fn set(&mut self, vr: usize, value: f64) {
+        self.values[vr] = value;
+    }
+    pub fn int(&self, vr: usize) -> i32 {
+        self.values[vr] as i32
+    }
+    pub fn bool(&self, vr: usize) -> bool {
+        self.values[vr] != 0.0
+    }
+    pub fn vec3(&self, vrs: [usize; 3]) -> nalgebra::Vector3<f64> {
+        nalgebra::Vector3::new(
+            self.values[vrs[0]],
+            self.values[vrs[1]],
+            self.values[vrs[2]],
+        )
+    }
+    pub fn set_vec3(&mut self, vrs: [usize; 3], v: &nalgebra::Vector3<f64>) {
+        for (vr, x) in vrs.iter().zip(v.iter()) {
+            self.values[*vr] = *x;
+        }
+    }
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// Replaces all values; the caller has checked the length and types.
+    pub fn replace(&mut self, values: &[f64]) {
+        self.values.copy_from_slice(values);
+    }
+}
+
+/// Result of advancing a model over one communication step.
+#[derive(Debug, PartialEq)]
+pub enum StepResult {
+    Done,
+    /// The step could not be completed; the model stopped at `time` (its last good state).
+    Stopped {
+        time: f64,
+        reason: String,
+    },
+    /// The model cannot go on.
+    Failed(String),
+}
+
+/// The pure logic of one model. Implementations read parameters and inputs from `Vars`
+/// by the generated value-reference constants and write their outputs there.
+pub trait Model: Clone + Send + 'static {
+    /// The model's interface, generated from its XML.
+    fn info() -> &'static ModelInfo;
+
+    /// A fresh model in its start state.
+    fn new() -> Self;
+
+    /// The model's equations in words, one paragraph each, for its documentation.
+    fn equations() -> &'static [&'static str];
+
+    /// Checks a value about to be written to variable `vr`, beyond the finiteness and
+    /// min/max checks the FMI layer makes. Returns a message saying why it is refused.
+    fn check(&self, _vr: usize, _value: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Takes the initial state from the parameters at `time` (the start time). Called in
+    /// initialization mode whenever an output is read after a change, and on leaving it.
+    fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
+
+    /// Recomputes the outputs from the internal state, the inputs and the parameters at
+    /// `time`. Called before outputs are read whenever something changed.
+    fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
+
+    /// Advances the internal state from `time` over `h`, inputs held.
+    fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult;
+
+    /// The internal state (what is not in `Vars`) as numbers, for FMU state serialization.
+    fn save(&self, out: &mut Vec<f64>);
+
+    /// Restores what `save` wrote. Refuses data of the wrong length or with invalid values.
+    fn restore(&mut self, data: &[f64]) -> Result<(), String>;
+}
+
+/// `Model` made object-safe, so that one FMI layer can hold any model.
+pub trait DynModel {
+    fn info(&self) -> &'static ModelInfo;
+    fn check(&self, vr: usize, value: f64) -> Result<(), String>;
+    fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
+    fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
+    fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult;
+    fn save(&self, out: &mut Vec<f64>);
+    fn restore(&mut self, data: &[f64]) -> Result<(), String>;
+    fn clone_box(&self) -> Box<dyn DynModel>;
+}
+
+impl<M: Model> DynModel for M {
+    fn info(&self) -> &'static ModelInfo {
+        M::info()
+    }
+    fn check(&self, vr: usize, value: f64) -> Result<(), String> {
+        Model::check(self, vr, value)
+    }
+    fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
+        Model::initialize(self, vars, time)
+    }
+    fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
+        Model::update_outputs(self, vars, time)
+    }
+    fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {
+        Model::step(self, vars, time, h)
+    }
+    fn save(&self, out: &mut Vec<f64>) {
+        Model::save(self, out)
+    }
+    fn restore(&mut self, data: &[f64]) -> Result<(), String> {
+        Model::restore(self, data)
+    }
+    fn clone_box(&self) -> Box<dyn DynModel> {
+        Box::new(self.clone())
+    }
+}

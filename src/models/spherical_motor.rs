@@ -1,0 +1,250 @@
+//! The plant: a 3-DOF spherical motor (SPEC section 2), integrated with classic RK4 over
+//! substeps no longer than `max_substep`, torque held over the communication step.
+
+use crate::disturbance::Disturbance;
+use crate::dynamics::{self, Inertia, Singular};
+use crate::model::{Model, ModelInfo, StepResult, Vars};
+use crate::tables::spherical_motor as v;
+use nalgebra::Vector3;
+
+/// More RK4 substeps than this in one communication step is refused rather than run for
+/// hours (h = 1000 s at the default 1e-4 s substep).
+pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e7;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SphericalMotor {
+    q: Vector3<f64>,
+    dq: Vector3<f64>,
+}
+
+fn inertia(vars: &Vars) -> Inertia {
+    Inertia {
+        ia: vars.get(v::IA),
+        ic: vars.get(v::IC),
+    }
+}
+
+fn disturbance(vars: &Vars) -> Disturbance {
+    Disturbance {
+        std: vars.get(v::DISTURBANCE_STD),
+        hold: vars.get(v::DISTURBANCE_HOLD),
+        seed: vars.int(v::DISTURBANCE_SEED) as u64,
+    }
+}
+
+/// The fewest equal substeps of `len` no longer than `max` (1e-12 slack for rounding, so
+/// that 1e-3 / 1e-4 is 10 substeps, not 11).
+pub fn substep_count(len: f64, max: f64) -> usize {
+    ((len / max) * (1.0 - 1e-12)).ceil().max(1.0) as usize
+}
+
+/// One classic RK4 step of the state (q, dq) with constant generalized force `f`.
+pub fn rk4(
+    m: Inertia,
+    q: &Vector3<f64>,
+    dq: &Vector3<f64>,
+    f: &Vector3<f64>,
+    dt: f64,
+) -> Result<(Vector3<f64>, Vector3<f64>), Singular> {
+    let h2 = 0.5 * dt;
+    let a1 = dynamics::acceleration(m, q, dq, f)?;
+    let (q2, v2) = (q + dq * h2, dq + a1 * h2);
+    let a2 = dynamics::acceleration(m, &q2, &v2, f)?;
+    let (q3, v3) = (q + v2 * h2, dq + a2 * h2);
+    let a3 = dynamics::acceleration(m, &q3, &v3, f)?;
+    let (q4, v4) = (q + v3 * dt, dq + a3 * dt);
+    let a4 = dynamics::acceleration(m, &q4, &v4, f)?;
+    let s = dt / 6.0;
+    Ok((
+        q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * s,
+        dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * s,
+    ))
+}
+
+impl Model for SphericalMotor {
+    fn info() -> &'static ModelInfo {
+        &v::INFO
+    }
+
+    fn new() -> Self {
+        SphericalMotor {
+            q: Vector3::zeros(),
+            dq: Vector3::zeros(),
+        }
+    }
+
+    fn equations() -> &'static [&'static str] {
+        &[
+            "The rotor is rigid and axisymmetric, with transverse inertia Ia = Ixx = Iyy and axial inertia Ic = Izz. Its orientation is q = (alpha, beta, gamma), ZYZ Euler angles: R = Rz(alpha) Ry(beta) Rz(gamma).",
+            "Euler-Lagrange on T = 1/2 Ia (beta'^2 + alpha'^2 sin^2 beta) + 1/2 Ic (gamma' + alpha' cos beta)^2 gives H(q) q'' + B(q) [a'b', a'g', b'g'] + C(q) [a'^2, b'^2, g'^2] = tau + tau_dist, with s = sin beta, c = cos beta, H = [[Ia s^2 + Ic c^2, 0, Ic c], [0, Ia, 0], [Ic c, 0, Ic]], B = [[2 (Ia - Ic) s c, 0, -Ic s], [0, Ic s, 0], [-Ic s, 0, 0]], C = [[0, 0, 0], [(Ic - Ia) s c, 0, 0], [0, 0, 0]].",
+            "det H = Ia^2 Ic sin^2 beta: where |sin beta| < 1e-6 the Euler angles are singular and fmi2DoStep returns fmi2Discard; fmi2GetRealStatus(fmi2LastSuccessfulTime) then gives the time of the last good substep, whose state the outputs show.",
+            "Each communication step is integrated with classic RK4 in the fewest equal substeps no longer than max_substep, the torque tau held (zero-order hold). Any step size works; a step that would need more than 1e7 substeps is refused with fmi2Error.",
+            "The disturbance is piecewise constant on [kT, (k+1)T), T = disturbance_hold: tau_dist[i] = disturbance_std n(k, i), with n the Box-Muller normal from splitmix64 outputs 2j and 2j+1, j = 3k + i - 1, seeded with disturbance_seed. Substeps never straddle a boundary, so the result does not depend on the communication step.",
+            "Outputs: q and dq, the rotation matrix R, the shaft direction R e_z, the disturbance applied now, and the kinetic energy T.",
+        ]
+    }
+
+    fn check(&self, vr: usize, value: f64) -> Result<(), String> {
+        let positive = [v::IA, v::IC, v::DISTURBANCE_HOLD, v::MAX_SUBSTEP];
+        if positive.contains(&vr) && value <= 0.0 {
+            return Err("must be greater than 0".into());
+        }
+        Ok(())
+    }
+
+    fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
+        self.q = vars.vec3(v::Q0);
+        self.dq = vars.vec3(v::DQ0);
+        self.update_outputs(vars, time)
+    }
+
+    fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
+        let m = inertia(vars);
+        vars.set_vec3(v::Q, &self.q);
+        vars.set_vec3(v::DQ, &self.dq);
+        let r = dynamics::rotation(&self.q);
+        for (i, row) in v::R.iter().enumerate() {
+            for (j, &vr) in row.iter().enumerate() {
+                vars.set(vr, r[(i, j)]);
+            }
+        }
+        vars.set_vec3(v::SHAFT, &r.column(2).into_owned());
+        let d = disturbance(vars);
+        vars.set_vec3(v::TAU_DIST, &d.value(d.interval(time)));
+        vars.set(v::ENERGY, dynamics::kinetic_energy(m, &self.q, &self.dq));
+        Ok(())
+    }
+
+    fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {
+        let m = inertia(vars);
+        let tau = vars.vec3(v::TAU);
+        let d = disturbance(vars);
+        let max_substep = vars.get(v::MAX_SUBSTEP);
+        let end = time + h;
+        let boundaries = if d.is_off() { 0.0 } else { h / d.hold };
+        if h / max_substep + boundaries > MAX_SUBSTEPS_PER_STEP {
+            return StepResult::Failed(format!(
+                "a communication step of {h} s needs more than {MAX_SUBSTEPS_PER_STEP:e} substeps (max_substep = {max_substep} s, disturbance_hold = {} s)",
+                d.hold
+            ));
+        }
+        let mut t = time;
+        // Segments end at disturbance boundaries, so no substep straddles one.
+        while t < end {
+            let (seg_end, dist) = if d.is_off() {
+                (end, Vector3::zeros())
+            } else {
+                let k = d.interval(t);
+                let b = d.boundary(k + 1);
+                let seg_end = if b < end - 1e-9 * d.hold { b } else { end };
+                (seg_end, d.value(k))
+            };
+            let f = tau + dist;
+            let n = substep_count(seg_end - t, max_substep);
+            let dt = (seg_end - t) / n as f64;
+            for i in 0..n {
+                match rk4(m, &self.q, &self.dq, &f, dt) {
+                    Ok((q, dq)) => {
+                        self.q = q;
+                        self.dq = dq;
+                    }
+                    Err(s) => {
+                        return StepResult::Stopped {
+                            time: t + i as f64 * dt,
+                            reason: s.to_string(),
+                        };
+                    }
+                }
+            }
+            t = seg_end;
+        }
+        StepResult::Done
+    }
+
+    fn save(&self, out: &mut Vec<f64>) {
+        out.extend(self.q.iter().chain(self.dq.iter()));
+    }
+
+    fn restore(&mut self, data: &[f64]) -> Result<(), String> {
+        if data.len() != 6 || data.iter().any(|x| !x.is_finite()) {
+            return Err(format!(
+                "expected 6 finite state values, got {}",
+                data.len()
+            ));
+        }
+        self.q = Vector3::from_column_slice(&data[..3]);
+        self.dq = Vector3::from_column_slice(&data[3..]);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setup(dq0: [f64; 3]) -> (SphericalMotor, Vars) {
+        let mut vars = Vars::new(SphericalMotor::info());
+        vars.set_vec3(v::DQ0, &Vector3::from(dq0));
+        let mut m = SphericalMotor::new();
+        m.initialize(&mut vars, 0.0).unwrap();
+        (m, vars)
+    }
+
+    #[test]
+    fn energy_is_conserved_without_torque() {
+        let (mut m, mut vars) = setup([1.3, -0.8, 2.1]);
+        let e0 = vars.get(v::ENERGY);
+        let mut t = 0.0;
+        for k in 0..10_000 {
+            assert_eq!(m.step(&mut vars, t, 1e-3), StepResult::Done);
+            t = (k + 1) as f64 * 1e-3;
+        }
+        m.update_outputs(&mut vars, t).unwrap();
+        let drift = (vars.get(v::ENERGY) - e0).abs() / e0;
+        assert!(drift < 1e-9, "relative energy drift {drift:e} over 10 s");
+    }
+
+    #[test]
+    fn substeps_are_the_fewest_not_longer_than_max() {
+        assert_eq!(substep_count(1e-3, 1e-4), 10);
+        assert_eq!(substep_count(1.05e-3, 1e-4), 11);
+        assert_eq!(substep_count(1e-5, 1e-4), 1);
+    }
+
+    #[test]
+    fn one_long_step_equals_many_short_ones() {
+        let (mut a, mut va) = setup([0.5, 0.2, -0.3]);
+        let (mut b, mut vb) = (a.clone(), va.clone());
+        for vars in [&mut va, &mut vb] {
+            vars.set_vec3(v::TAU, &Vector3::new(0.01, -0.02, 0.005));
+        }
+        assert_eq!(a.step(&mut va, 0.0, 0.01), StepResult::Done);
+        for k in 0..10 {
+            assert_eq!(b.step(&mut vb, k as f64 * 1e-3, 1e-3), StepResult::Done);
+        }
+        assert!((a.q - b.q).norm() < 1e-12 && (a.dq - b.dq).norm() < 1e-12);
+    }
+
+    #[test]
+    fn singularity_stops_the_step_at_the_last_good_substep() {
+        let mut vars = Vars::new(SphericalMotor::info());
+        vars.set(v::Q0[1], 0.01);
+        vars.set(v::DQ0[1], -1.0);
+        let mut m = SphericalMotor::new();
+        m.initialize(&mut vars, 0.0).unwrap();
+        match m.step(&mut vars, 0.0, 0.1) {
+            StepResult::Stopped { time, reason } => {
+                assert!(time > 0.009 && time < 0.0101, "stopped at {time}");
+                assert!(reason.contains("singular"));
+            }
+            r => panic!("expected a stop, got {r:?}"),
+        }
+        assert!(m.q[1].sin().abs() >= 1e-6);
+    }
+
+    #[test]
+    fn huge_steps_are_refused_not_run() {
+        let (mut m, mut vars) = setup([0.0; 3]);
+        assert!(matches!(m.step(&mut vars, 0.0, 1e9), StepResult::Failed(_)));
+    }
+}
