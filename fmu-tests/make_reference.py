@@ -1,0 +1,31 @@
+"""Regenerates fmu-tests/reference/ from the independent numpy/scipy reference.
+
+    python fmu-tests/make_reference.py
+"""
+
+import pathlib
+
+import numpy as np
+
+import plant_reference as ref
+
+HERE = pathlib.Path(__file__).parent
+
+# The scripted-torque run: 1 s, 1 ms communication steps, disturbance on.
+PLANT_RUN = dict(stop=1.0, step=0.001, std=0.3, hold=0.01, seed=2016, dq0=(0.3, -0.2, 0.5))
+
+
+def plant_scripted():
+    n = round(PLANT_RUN["stop"] / PLANT_RUN["step"])
+    times = np.arange(n + 1) * PLANT_RUN["step"]
+    x = ref.simulate(times, ref.scripted_torque, dq0=PLANT_RUN["dq0"], std=PLANT_RUN["std"],
+                     hold=PLANT_RUN["hold"], seed=PLANT_RUN["seed"])
+    keep = slice(0, n + 1, 10)  # every 10 ms
+    table = np.column_stack([times[keep], x[keep]])
+    header = "time,q[1],q[2],q[3],dq[1],dq[2],dq[3]"
+    np.savetxt(HERE / "reference" / "plant_scripted.csv", table, delimiter=",", header=header,
+               comments="", fmt="%.17g")
+
+
+if __name__ == "__main__":
+    plant_scripted()

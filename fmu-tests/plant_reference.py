@@ -1,0 +1,86 @@
+"""Independent reference of the SphericalMotor plant, written from SPEC section 2 with
+numpy and scipy (general linear solve of H, adaptive DOP853 at tight tolerance). It shares
+no code with the Rust FMU; the tests compare the FMU against it."""
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+MASK64 = (1 << 64) - 1
+
+
+def splitmix64(seed: int, m: int) -> int:
+    z = (seed + (m + 1) * 0x9E3779B97F4A7C15) & MASK64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & MASK64
+    return z ^ (z >> 31)
+
+
+def uniform(seed: int, m: int) -> float:
+    return (splitmix64(seed, m) >> 11) * 2.0**-53
+
+
+def normal(seed: int, k: int, i: int) -> float:
+    """n(k, i) with i = 1..3, as the spec numbers the axes."""
+    j = 3 * k + (i - 1)
+    return math.sqrt(-2.0 * math.log(1.0 - uniform(seed, 2 * j))) * math.cos(2.0 * math.pi * uniform(seed, 2 * j + 1))
+
+
+def disturbance(std: float, seed: int, k: int) -> np.ndarray:
+    return np.array([std * normal(seed, k, i) for i in (1, 2, 3)])
+
+
+def matrices(Ia: float, Ic: float, beta: float):
+    s, c = math.sin(beta), math.cos(beta)
+    H = np.array([[Ia * s * s + Ic * c * c, 0.0, Ic * c], [0.0, Ia, 0.0], [Ic * c, 0.0, Ic]])
+    B = np.array([[2.0 * (Ia - Ic) * s * c, 0.0, -Ic * s], [0.0, Ic * s, 0.0], [-Ic * s, 0.0, 0.0]])
+    C = np.array([[0.0, 0.0, 0.0], [(Ic - Ia) * s * c, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    return H, B, C
+
+
+def rhs(Ia, Ic, force):
+    def f(_t, x):
+        q, dq = x[:3], x[3:]
+        H, B, C = matrices(Ia, Ic, q[1])
+        v1 = np.array([dq[0] * dq[1], dq[0] * dq[2], dq[1] * dq[2]])
+        v2 = dq * dq
+        ddq = np.linalg.solve(H, force - B @ v1 - C @ v2)
+        return np.concatenate([dq, ddq])
+
+    return f
+
+
+def kinetic_energy(Ia, Ic, q, dq):
+    s, c = math.sin(q[1]), math.cos(q[1])
+    return 0.5 * Ia * (dq[1] ** 2 + dq[0] ** 2 * s * s) + 0.5 * Ic * (dq[2] + dq[0] * c) ** 2
+
+
+def simulate(times, torque, Ia=0.010, Ic=0.016, q0=(0.0, math.pi / 4, 0.0), dq0=(0.0, 0.0, 0.0),
+             std=0.0, hold=0.01, seed=2016, rtol=1e-12, atol=1e-13):
+    """State (q, dq) at each of `times` (increasing, from the start time) when the torque
+    torque(t_k) is held on [t_k, t_k+1) and the disturbance on each [kT, (k+1)T)."""
+    x = np.concatenate([q0, dq0]).astype(float)
+    out = [x.copy()]
+    for t0, t1 in zip(times[:-1], times[1:]):
+        tau = np.asarray(torque(t0), dtype=float)
+        # break points: disturbance boundaries inside (t0, t1)
+        points = [t0]
+        if std > 0:
+            k = math.floor(t0 / hold + 1e-9)
+            while (k + 1) * hold < t1 - 1e-12:
+                points.append((k + 1) * hold)
+                k += 1
+        points.append(t1)
+        for a, b in zip(points[:-1], points[1:]):
+            d = disturbance(std, seed, math.floor(a / hold + 1e-9)) if std > 0 else np.zeros(3)
+            sol = solve_ivp(rhs(Ia, Ic, tau + d), (a, b), x, method="DOP853", rtol=rtol, atol=atol)
+            x = sol.y[:, -1]
+        out.append(x.copy())
+    return np.array(out)
+
+
+def scripted_torque(t: float) -> np.ndarray:
+    """The test torque: a new constant value every 50 ms."""
+    k = math.floor(t / 0.05 + 1e-9)
+    return np.array([0.02 * math.sin(1.3 * k + i) for i in range(3)])

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The main job: builds every FMU into target/fmu/ and runs the study, writing results/.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+source scripts/venv.sh
+echo "== packaging the FMUs"
+cargo run --release --bin package
+echo "== running the study"
+"$PY" scripts/study.py "$@"
