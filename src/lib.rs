@@ -5,9 +5,11 @@
 //! `unsafe` code), `fmi::instance` (the safe, generic FMI state machine and checks),
 //! `model` (the trait every model implements) and `models` (one file of pure logic each).
 
+pub mod control;
 pub mod disturbance;
 pub mod dynamics;
 pub mod fmi;
+pub mod fuzzy;
 pub mod model;
 pub mod models;
 

@@ -144,7 +144,7 @@ pub trait Model: Clone + Send + 'static {
     fn new() -> Self;
 
     /// The model's equations in words, one paragraph each, for its documentation.
-    fn equations() -> &'static [&'static str];
+    fn equations() -> Vec<&'static str>;
 
     /// Checks a value about to be written to variable `vr`, beyond the finiteness and
     /// min/max checks the FMI layer makes. Returns a message saying why it is refused.

@@ -147,7 +147,7 @@ fn main() -> Res<()> {
     std::fs::create_dir_all(&out_dir)?;
     for entry in models::all() {
         let info = (entry.info)();
-        let path = package(info, (entry.equations)(), &lib, &out_dir)?;
+        let path = package(info, &(entry.equations)(), &lib, &out_dir)?;
         println!("{}", path.display());
     }
     Ok(())

@@ -768,3 +768,60 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 ) -> fmi2Status {
     status_query(c, "fmi2GetStringStatus", s, value, |_, _| false)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::RefCell;
+
+    thread_local! {
+        static LOG: RefCell<Vec<(fmi2Status, String)>> = const { RefCell::new(Vec::new()) };
+    }
+
+    unsafe extern "C" fn record(
+        _: *mut c_void,
+        _: fmi2String,
+        s: fmi2Status,
+        _: fmi2String,
+        m: fmi2String,
+    ) {
+        let m = CStr::from_ptr(m).to_string_lossy().into_owned();
+        LOG.with(|l| l.borrow_mut().push((s, m)));
+    }
+
+    #[test]
+    fn a_panic_is_caught_logged_and_fatal() {
+        type Fixed =
+            unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
+        let cb = fmi2CallbackFunctions {
+            // SAFETY: the FMU passes no variadic arguments (messages are preformatted).
+            logger: Some(unsafe { std::mem::transmute::<Fixed, _>(record as Fixed) }),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let guid = CString::new(crate::tables::spherical_motor::INFO.guid).unwrap();
+        unsafe {
+            let c = fmi2Instantiate(
+                c"p".as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            let s = with_instance(c, "fmi2Test", |_| panic!("boom"));
+            assert_eq!(s, fmi2Fatal);
+            assert!(LOG.with(|l| l
+                .borrow()
+                .iter()
+                .any(|(s, m)| *s == fmi2Fatal && m.contains("internal error: boom"))));
+            // Fatal: nothing but fmi2FreeInstance works any more.
+            assert_eq!(fmi2Reset(c), fmi2Fatal);
+            fmi2FreeInstance(c);
+        }
+    }
+}

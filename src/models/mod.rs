@@ -1,6 +1,11 @@
 //! The registry of models this library provides. Adding a model: its XML in
 //! `modelDescription/`, its file here, and one line in `MODELS`.
 
+pub mod controller;
+pub mod fuzzy_smc;
+pub mod pd_parallel_smc;
+pub mod saturation_smc;
+pub mod smc;
 pub mod spherical_motor;
 
 use crate::model::{DynModel, Model, ModelInfo};
@@ -9,7 +14,7 @@ use crate::model::{DynModel, Model, ModelInfo};
 pub struct ModelEntry {
     pub info: fn() -> &'static ModelInfo,
     pub create: fn() -> Box<dyn DynModel>,
-    pub equations: fn() -> &'static [&'static str],
+    pub equations: fn() -> Vec<&'static str>,
 }
 
 fn create<M: Model>() -> Box<dyn DynModel> {
@@ -26,7 +31,13 @@ fn entry<M: Model>() -> ModelEntry {
 
 /// Every model, in packaging order.
 pub fn all() -> Vec<ModelEntry> {
-    vec![entry::<spherical_motor::SphericalMotor>()]
+    vec![
+        entry::<spherical_motor::SphericalMotor>(),
+        entry::<smc::Smc>(),
+        entry::<saturation_smc::SaturationSmc>(),
+        entry::<pd_parallel_smc::PdParallelSmc>(),
+        entry::<fuzzy_smc::FuzzySmc>(),
+    ]
 }
 
 /// The model whose GUID is `guid`.

@@ -73,8 +73,8 @@ impl Model for SphericalMotor {
         }
     }
 
-    fn equations() -> &'static [&'static str] {
-        &[
+    fn equations() -> Vec<&'static str> {
+        vec![
             "The rotor is rigid and axisymmetric, with transverse inertia Ia = Ixx = Iyy and axial inertia Ic = Izz. Its orientation is q = (alpha, beta, gamma), ZYZ Euler angles: R = Rz(alpha) Ry(beta) Rz(gamma).",
             "Euler-Lagrange on T = 1/2 Ia (beta'^2 + alpha'^2 sin^2 beta) + 1/2 Ic (gamma' + alpha' cos beta)^2 gives H(q) q'' + B(q) [a'b', a'g', b'g'] + C(q) [a'^2, b'^2, g'^2] = tau + tau_dist, with s = sin beta, c = cos beta, H = [[Ia s^2 + Ic c^2, 0, Ic c], [0, Ia, 0], [Ic c, 0, Ic]], B = [[2 (Ia - Ic) s c, 0, -Ic s], [0, Ic s, 0], [-Ic s, 0, 0]], C = [[0, 0, 0], [(Ic - Ia) s c, 0, 0], [0, 0, 0]].",
             "det H = Ia^2 Ic sin^2 beta: where |sin beta| < 1e-6 the Euler angles are singular and fmi2DoStep returns fmi2Discard; fmi2GetRealStatus(fmi2LastSuccessfulTime) then gives the time of the last good substep, whose state the outputs show.",

@@ -1,0 +1,275 @@
+//! A small, general Mamdani inference engine for two inputs and one output: triangular
+//! membership functions, a complete rule table, AND = min, implication = min (clipping),
+//! aggregation = max, centroid defuzzification on an evenly spaced grid.
+//!
+//! Evaluation allocates nothing and fires only the rules whose antecedents are both
+//! non-zero (with the PD-like controller of SPEC section 4: at most 2 x 2 = 4 of 21).
+
+/// Most sets per variable the engine handles (stack arrays size).
+pub const MAX_SETS: usize = 16;
+
+/// Triangle with feet `a`, `c` and peak `b` (a < b < c).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+impl Triangle {
+    pub const fn new(a: f64, b: f64, c: f64) -> Triangle {
+        Triangle { a, b, c }
+    }
+    /// Symmetric triangle of half-width `w` around `b`.
+    pub const fn centred(b: f64, w: f64) -> Triangle {
+        Triangle {
+            a: b - w,
+            b,
+            c: b + w,
+        }
+    }
+    pub fn membership(&self, x: f64) -> f64 {
+        if x <= self.a || x >= self.c {
+            0.0
+        } else if x <= self.b {
+            (x - self.a) / (self.b - self.a)
+        } else {
+            (self.c - x) / (self.c - self.b)
+        }
+    }
+}
+
+/// A linguistic variable: a universe of discourse and its fuzzy sets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variable {
+    pub min: f64,
+    pub max: f64,
+    pub sets: Vec<Triangle>,
+}
+
+impl Variable {
+    pub fn clip(&self, x: f64) -> f64 {
+        x.clamp(self.min, self.max)
+    }
+}
+
+/// The rule base as a table: `rules[j][i]` is the output set of the rule
+/// "if x1 is set i and x2 is set j". Every combination has a rule.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mamdani {
+    pub x1: Variable,
+    pub x2: Variable,
+    pub output: Variable,
+    pub rules: Vec<Vec<usize>>,
+}
+
+/// Non-zero memberships of `x` in the sets of `v`: (set index, degree), at most MAX_SETS.
+fn fuzzify(v: &Variable, x: f64, out: &mut [(usize, f64); MAX_SETS]) -> usize {
+    let mut n = 0;
+    for (i, s) in v.sets.iter().enumerate() {
+        let mu = s.membership(x);
+        if mu > 0.0 && n < MAX_SETS {
+            out[n] = (i, mu);
+            n += 1;
+        }
+    }
+    n
+}
+
+impl Mamdani {
+    /// Checks the shape: set counts within MAX_SETS, a complete table of valid outputs.
+    pub fn validate(&self) -> Result<(), String> {
+        for v in [&self.x1, &self.x2, &self.output] {
+            if v.sets.is_empty() || v.sets.len() > MAX_SETS || !(v.min < v.max) {
+                return Err("each variable needs 1..=16 sets and min < max".into());
+            }
+            if v.sets.iter().any(|t| !(t.a < t.b && t.b < t.c)) {
+                return Err("every triangle needs a < b < c".into());
+            }
+        }
+        let complete = self.rules.len() == self.x2.sets.len()
+            && self.rules.iter().all(|row| {
+                row.len() == self.x1.sets.len() && row.iter().all(|&k| k < self.output.sets.len())
+            });
+        if complete {
+            Ok(())
+        } else {
+            Err("the rule table must have one valid output set per input pair".into())
+        }
+    }
+
+    /// Crisp output for inputs (x1, x2), clipped to their universes, with the centroid over
+    /// `resolution` (>= 2) evenly spaced points of the output universe. 0 if no rule fires.
+    pub fn infer(&self, x1: f64, x2: f64, resolution: usize) -> f64 {
+        let mut m1 = [(0, 0.0); MAX_SETS];
+        let mut m2 = [(0, 0.0); MAX_SETS];
+        let n1 = fuzzify(&self.x1, self.x1.clip(x1), &mut m1);
+        let n2 = fuzzify(&self.x2, self.x2.clip(x2), &mut m2);
+        // Clip level of each output set: max over the fired rules of min(antecedents).
+        let mut level = [0.0f64; MAX_SETS];
+        let mut fired = false;
+        for &(j, mu2) in &m2[..n2] {
+            for &(i, mu1) in &m1[..n1] {
+                let k = self.rules[j][i];
+                level[k] = level[k].max(mu1.min(mu2));
+                fired = true;
+            }
+        }
+        if !fired {
+            return 0.0;
+        }
+        // The aggregate is zero outside the supports of the clipped sets: scan only there.
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (k, s) in self.output.sets.iter().enumerate() {
+            if level[k] > 0.0 {
+                lo = lo.min(s.a);
+                hi = hi.max(s.c);
+            }
+        }
+        let (umin, umax) = (self.output.min, self.output.max);
+        let n = resolution.max(2);
+        let du = (umax - umin) / (n - 1) as f64;
+        let first = (((lo - umin) / du).floor().max(0.0)) as usize;
+        let last = ((((hi - umin) / du).ceil()) as usize).min(n - 1);
+        let (mut num, mut den) = (0.0, 0.0);
+        for p in first..=last {
+            let u = umin + du * p as f64;
+            let mut mu = 0.0f64;
+            for (k, s) in self.output.sets.iter().enumerate() {
+                if level[k] > 0.0 {
+                    mu = mu.max(level[k].min(s.membership(u)));
+                }
+            }
+            num += u * mu;
+            den += mu;
+        }
+        if den > 0.0 {
+            num / den
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The PD-like fuzzy controller of SPEC section 4: e in [-0.1, 0.1] (7 sets), de in
+/// [-1, 1] (3 sets), output in [-1.5, 1.5] (7 sets), 21 rules.
+pub fn pd_like() -> Mamdani {
+    let e_sets = (0..7)
+        .map(|k| Triangle::centred(-0.1 + k as f64 / 30.0, 1.0 / 30.0))
+        .collect();
+    let de_sets = vec![
+        Triangle::new(-2.0, -1.0, -0.2),
+        Triangle::new(-0.8, 0.0, 0.8),
+        Triangle::new(0.2, 1.0, 2.0),
+    ];
+    let out_sets = (0..7)
+        .map(|k| Triangle::centred(-1.5 + 0.5 * k as f64, 0.5))
+        .collect();
+    // Sets in ascending order: e NB..PB = 0..6, de N Z P = 0..2, output NB..PB = 0..6.
+    // SPEC's table lists e from PB down to NB; here each row runs from e = NB up to PB.
+    const NB: usize = 0;
+    const NM: usize = 1;
+    const NS: usize = 2;
+    const Z: usize = 3;
+    const PS: usize = 4;
+    const PM: usize = 5;
+    const PB: usize = 6;
+    let rules = vec![
+        vec![PB, PB, PB, PB, PM, PS, Z], // de = N
+        vec![PB, PM, PS, Z, NS, NM, NB], // de = Z
+        vec![Z, NS, NM, NB, NB, NB, NB], // de = P
+    ];
+    Mamdani {
+        x1: Variable {
+            min: -0.1,
+            max: 0.1,
+            sets: e_sets,
+        },
+        x2: Variable {
+            min: -1.0,
+            max: 1.0,
+            sets: de_sets,
+        },
+        output: Variable {
+            min: -1.5,
+            max: 1.5,
+            sets: out_sets,
+        },
+        rules,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pd_like_engine_is_well_formed() {
+        assert_eq!(pd_like().validate(), Ok(()));
+        assert_eq!(pd_like().rules.iter().map(Vec::len).sum::<usize>(), 21);
+    }
+
+    #[test]
+    fn spec_membership_check() {
+        let f = pd_like();
+        let (e, de) = (-0.06664, -0.6);
+        assert!((f.x1.sets[1].membership(e) - 1.0).abs() < 1e-3); // NM ~ 1
+        assert_eq!(f.x1.sets[0].membership(e), 0.0); // NB = 0
+        assert!((f.x2.sets[0].membership(de) - 0.5).abs() < 1e-12); // N = 0.5
+    }
+
+    #[test]
+    fn odd_symmetry_and_zero_at_origin() {
+        let f = pd_like();
+        assert_eq!(f.infer(0.0, 0.0, 101), 0.0);
+        for i in -12..=12 {
+            for j in -12..=12 {
+                let (e, de) = (i as f64 * 0.011, j as f64 * 0.1);
+                let (a, b) = (f.infer(e, de, 101), f.infer(-e, -de, 101));
+                assert!(
+                    (a + b).abs() < 1e-12,
+                    "F({e}, {de}) = {a}, F(-e, -de) = {b}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn negative_feedback_and_saturation_of_the_universes() {
+        let f = pd_like();
+        // A large positive error at rest: the strongest negative output the centroid gives.
+        let big = f.infer(0.1, 0.0, 101);
+        assert!(big < -1.0, "{big}");
+        // Inputs beyond the universes are clipped to them.
+        assert_eq!(f.infer(5.0, 0.0, 101), big);
+        assert_eq!(f.infer(0.3, 7.0, 101), f.infer(0.1, 1.0, 101));
+        assert!(f.infer(-0.05, 0.0, 101) > 0.0);
+    }
+
+    #[test]
+    fn at_most_four_rules_fire() {
+        let f = pd_like();
+        let mut m = [(0, 0.0); MAX_SETS];
+        for k in -100..=100 {
+            assert!(fuzzify(&f.x1, k as f64 * 0.001, &mut m) <= 2);
+            assert!(fuzzify(&f.x2, k as f64 * 0.01, &mut m) <= 2);
+        }
+    }
+
+    #[test]
+    fn no_rule_fired_gives_zero() {
+        // An engine whose input sets do not cover the whole universe.
+        let mut f = pd_like();
+        f.x1.sets = vec![Triangle::new(0.05, 0.07, 0.09); 7];
+        assert_eq!(f.infer(-0.05, 0.0, 101), 0.0);
+    }
+
+    #[test]
+    fn centroid_converges_with_resolution() {
+        let f = pd_like();
+        let a = f.infer(0.03, -0.3, 10001);
+        let b = f.infer(0.03, -0.3, 100001);
+        assert!((a - b).abs() < 1e-4);
+        assert!((f.infer(0.03, -0.3, 101) - b).abs() < 0.02);
+    }
+}
