@@ -80,7 +80,12 @@ impl Mamdani {
     /// Checks the shape: set counts within MAX_SETS, a complete table of valid outputs.
     pub fn validate(&self) -> Result<(), String> {
         for v in [&self.x1, &self.x2, &self.output] {
-            if v.sets.is_empty() || v.sets.len() > MAX_SETS || !(v.min < v.max) {
+            if v.sets.is_empty()
+                || v.sets.len() > MAX_SETS
+                || v.min >= v.max
+                || v.min.is_nan()
+                || v.max.is_nan()
+            {
                 return Err("each variable needs 1..=16 sets and min < max".into());
             }
             if v.sets.iter().any(|t| !(t.a < t.b && t.b < t.c)) {
@@ -128,18 +133,34 @@ impl Mamdani {
         }
         let (umin, umax) = (self.output.min, self.output.max);
         let n = resolution.max(2);
-        let du = (umax - umin) / (n - 1) as f64;
+        let m = (n - 1) as f64;
+        let du = (umax - umin) / m;
         let first = (((lo - umin) / du).floor().max(0.0)) as usize;
         let last = ((((hi - umin) / du).ceil()) as usize).min(n - 1);
-        let (mut num, mut den) = (0.0, 0.0);
-        for p in first..=last {
-            let u = umin + du * p as f64;
+        // Grid point p as ((m - p) umin + p umax) / m, so that a symmetric universe gives an
+        // exactly symmetric grid; the sum runs in pairs from both ends, so that a symmetric
+        // aggregate gives exactly 0 (F(0, 0) = 0).
+        let point = |p: usize| {
+            let u = (umin * (m - p as f64) + umax * p as f64) / m;
             let mut mu = 0.0f64;
             for (k, s) in self.output.sets.iter().enumerate() {
                 if level[k] > 0.0 {
                     mu = mu.max(level[k].min(s.membership(u)));
                 }
             }
+            (u, mu)
+        };
+        let (mut num, mut den) = (0.0, 0.0);
+        let (mut a, mut b) = (first, last);
+        while a < b {
+            let ((ua, ma), (ub, mb)) = (point(a), point(b));
+            num += ua * ma + ub * mb;
+            den += ma + mb;
+            a += 1;
+            b -= 1;
+        }
+        if a == b {
+            let (u, mu) = point(a);
             num += u * mu;
             den += mu;
         }
@@ -154,8 +175,9 @@ impl Mamdani {
 /// The PD-like fuzzy controller of SPEC section 4: e in [-0.1, 0.1] (7 sets), de in
 /// [-1, 1] (3 sets), output in [-1.5, 1.5] (7 sets), 21 rules.
 pub fn pd_like() -> Mamdani {
+    // Centres -0.1 + k/30, written (k - 3)/30 so that they are exactly symmetric about 0.
     let e_sets = (0..7)
-        .map(|k| Triangle::centred(-0.1 + k as f64 / 30.0, 1.0 / 30.0))
+        .map(|k| Triangle::centred((k as f64 - 3.0) / 30.0, 1.0 / 30.0))
         .collect();
     let de_sets = vec![
         Triangle::new(-2.0, -1.0, -0.2),

@@ -793,9 +793,11 @@ mod tests {
     fn a_panic_is_caught_logged_and_fatal() {
         type Fixed =
             unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
+        type Variadic =
+            unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
         let cb = fmi2CallbackFunctions {
             // SAFETY: the FMU passes no variadic arguments (messages are preformatted).
-            logger: Some(unsafe { std::mem::transmute::<Fixed, _>(record as Fixed) }),
+            logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(record as Fixed) }),
             allocateMemory: None,
             freeMemory: None,
             stepFinished: None,

@@ -474,12 +474,18 @@ impl Instance {
         }
         if let Some(min) = v.min {
             if x < min {
-                return Err(format!("'{}' = {x} is below its minimum {min} ({})", v.name, v.description));
+                return Err(format!(
+                    "'{}' = {x} is below its minimum {min} ({})",
+                    v.name, v.description
+                ));
             }
         }
         if let Some(max) = v.max {
             if x > max {
-                return Err(format!("'{}' = {x} is above its maximum {max} ({})", v.name, v.description));
+                return Err(format!(
+                    "'{}' = {x} is above its maximum {max} ({})",
+                    v.name, v.description
+                ));
             }
         }
         self.model
