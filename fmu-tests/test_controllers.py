@@ -1,0 +1,120 @@
+"""The controller FMUs under fmpy against the independent numpy reference of the laws and
+of the Mamdani engine (controller_reference.py)."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+import controller_reference as ref
+from conftest import fmu_path
+from slave import Slave, vec
+
+CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
+LAW_PARAMS = {"SMC": ["K"], "SaturationSMC": ["K", "phi"], "PDParallelSMC": ["Ka", "Kb"],
+              "FuzzySMC": ["Ka", "Kf", "Ge", "Gde", "use_equivalent", "fuzzy_resolution"]}
+ARRAYS = {"lambda", "tau_max", "step_target", "sine_offset", "sine_amplitude", "K", "phi", "Ka", "Kb", "Kf"}
+
+
+def fmu_values(params, law):
+    """The FMU start values for a parameter dict (arrays expanded to name[i])."""
+    keys = ["lambda", "Ia_hat", "Ic_hat", "surface", "tau_max", "reference", "step_target", "step_time",
+            "sine_offset", "sine_amplitude", "sine_frequency"] + LAW_PARAMS[law]
+    out = {}
+    for k in keys:
+        if k in ARRAYS:
+            out.update(zip(vec(k), params[k]))
+        else:
+            out[k] = params[k]
+    return out
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_fmpy_validation_finds_no_problem(name):
+    assert validate_fmu(str(fmu_path(name))) == []
+
+
+def cases(law):
+    rng = np.random.default_rng(abs(hash(law)) % 2**32)
+    gains = [dict(ref.DEFAULTS),
+             dict(ref.DEFAULTS, **{"lambda": [2.0, 7.5, 3.0], "K": [0.4, 1.3, 2.0], "phi": [0.05, 0.3, 2.0],
+                                   "Ka": [0.0, 0.3, 0.05], "Kb": [0.5, 0.1, 1.0], "Kf": [1.5, 0.2, 0.9],
+                                   "Ge": 0.7, "Gde": 1.8, "use_equivalent": True, "fuzzy_resolution": 301,
+                                   "Ia_hat": 0.013, "Ic_hat": 0.012, "tau_max": [0.8, 0.0, 0.3]})]
+    for p, surface, mode in itertools.product(gains, (1, 2), (0, 1, 2)):
+        p = dict(p, surface=surface, reference=mode, step_time=0.004 if mode == 1 else 0.0)
+        # Two communication points: t = 0 and t = h, with new measurements at each.
+        q = rng.uniform([-0.5, 0.4, -0.5], [1.5, 2.0, 1.5], size=(2, 3))
+        dq = rng.uniform(-2.0, 2.0, size=(2, 3))
+        ext = rng.uniform(-1.0, 1.0, size=(2, 3, 3))
+        yield p, q, dq, ext
+
+
+@pytest.mark.parametrize("law", CONTROLLERS)
+def test_torque_grid_matches_numpy_laws(law):
+    h = 0.007
+    n = 0
+    for p, q, dq, ext in cases(law):
+        s = Slave(fmu_path(law))
+        try:
+            s.start(fmu_values(p, law))
+            integral = np.zeros(3)
+            for k, t in enumerate([0.0, h]):
+                inputs = dict(zip(vec("q") + vec("dq") + vec("q_ref_in") + vec("dq_ref_in") + vec("ddq_ref_in"),
+                                  list(q[k]) + list(dq[k]) + list(ext[k].ravel())))
+                s.set(inputs)
+                got = np.array(s.get(vec("tau") + vec("e") + vec("S") + vec("q_ref")))
+                r = ref.reference(p["reference"], t, p, q[0], ext[k])
+                tau, e, S = ref.torque(law, p, q[k], dq[k], r, integral)
+                want = np.concatenate([tau, e, S, r[0]])
+                assert np.allclose(got, want, rtol=1e-12, atol=1e-14), (law, p["surface"], p["reference"], t, got - want)
+                integral = integral + e * h
+                s.fmu.doStep(t, h)
+                n += 1
+        finally:
+            s.close()
+    assert n == 24
+
+
+def test_fuzzy_lookup_table_matches_numpy_engine():
+    """F over e in [-0.1, 0.1] x de in [-1, 1] (11 x 11), read through the FMU: with
+    Ka = 0, Kf = 1, no equivalent term and no limit, tau = F(e, de)."""
+    s = Slave(fmu_path("FuzzySMC"))
+    try:
+        s.start({"reference": 0, "Ka[1]": 0.0, "Kf[1]": 1.0})
+        table = np.zeros((11, 11))
+        for i, e in enumerate(np.linspace(-0.1, 0.1, 11)):
+            for j, de in enumerate(np.linspace(-1.0, 1.0, 11)):
+                s.set({"q[1]": e, "dq[1]": de})
+                table[i, j] = s.get(["tau[1]"])[0]
+        want = np.array([[ref.fuzzy(e, de) for de in np.linspace(-1, 1, 11)] for e in np.linspace(-0.1, 0.1, 11)])
+        assert np.max(np.abs(table - want)) < 1e-9
+        assert table[5, 5] == 0.0  # F(0, 0) = 0
+        assert np.allclose(table, -table[::-1, ::-1], atol=1e-12)  # odd
+        assert table[10, 5] < -1.0 and table[0, 5] > 1.0  # negative feedback
+    finally:
+        s.close()
+
+
+def test_fuzzy_reference_engine_passes_the_spec_check():
+    # SPEC section 4: e = -0.06664, de = -0.6 gives mu_NM ~ 1, mu_NB = 0, mu_N = 0.5.
+    assert ref.mu_e("NM", -0.06664) == pytest.approx(1.0, abs=1e-3)
+    assert ref.mu_e("NB", -0.06664) == 0.0
+    assert ref.mu_de("N", -0.6) == pytest.approx(0.5)
+    assert ref.fuzzy(0.0, 0.0) == pytest.approx(0.0, abs=1e-15)
+
+
+@pytest.mark.parametrize("law", CONTROLLERS)
+def test_bad_parameters_are_errors_with_messages(law):
+    from fmpy.fmi1 import FMICallException
+    s = Slave(fmu_path(law))
+    try:
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            s.set({"surface": 3})
+        assert s.messages[-1][1] == "logStatusError" and "surface" in s.messages[-1][2]
+    finally:
+        s.close()
