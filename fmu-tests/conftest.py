@@ -5,6 +5,7 @@ import pytest
 
 HERE = pathlib.Path(__file__).parent
 sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent / "scripts"))
 FMU_DIR = HERE.parent / "target" / "fmu"
 
 

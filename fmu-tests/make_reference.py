@@ -27,5 +27,30 @@ def plant_scripted():
                comments="", fmt="%.17g")
 
 
+
+
+# The closed loops of SPEC section 5, from the independent loop reference.
+LOOP_SCENARIOS = {"nominal": {}, "uncertain": {"Ia": 0.013, "Ic": 0.012, "disturbance_std": 0.3}}
+LOOP_CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
+LOOP_EVERY = 10  # keep every 10th communication point (10 ms)
+
+
+def loop_file(controller, scenario):
+    return HERE / "reference" / f"loop_{controller}_{scenario}.csv"
+
+
+def loops():
+    import loop_reference
+
+    for c in LOOP_CONTROLLERS:
+        for s, pp in LOOP_SCENARIOS.items():
+            t, q, tau = loop_reference.run(c, pp)
+            table = np.column_stack([t, q, tau])[::LOOP_EVERY]
+            header = "time,q[1],q[2],q[3],tau[1],tau[2],tau[3]"
+            np.savetxt(loop_file(c, s), table, delimiter=",", header=header, comments="", fmt="%.17g")
+            print(f"wrote {loop_file(c, s).name}")
+
+
 if __name__ == "__main__":
     plant_scripted()
+    loops()

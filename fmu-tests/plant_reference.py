@@ -56,26 +56,32 @@ def kinetic_energy(Ia, Ic, q, dq):
     return 0.5 * Ia * (dq[1] ** 2 + dq[0] ** 2 * s * s) + 0.5 * Ic * (dq[2] + dq[0] * c) ** 2
 
 
+def advance(x, t0, t1, tau, Ia=0.010, Ic=0.016, std=0.0, hold=0.01, seed=2016, rtol=1e-12, atol=1e-13):
+    """The state x = (q, dq) at t1 from t0 with the torque tau held, the disturbance
+    switching at the boundaries k T inside the interval."""
+    points = [t0]
+    if std > 0:
+        k = math.floor(t0 / hold + 1e-9)
+        while (k + 1) * hold < t1 - 1e-12:
+            points.append((k + 1) * hold)
+            k += 1
+    points.append(t1)
+    x = np.asarray(x, dtype=float)
+    tau = np.asarray(tau, dtype=float)
+    for a, b in zip(points[:-1], points[1:]):
+        d = disturbance(std, seed, math.floor(a / hold + 1e-9)) if std > 0 else np.zeros(3)
+        sol = solve_ivp(rhs(Ia, Ic, tau + d), (a, b), x, method="DOP853", rtol=rtol, atol=atol)
+        x = sol.y[:, -1]
+    return x
+
+
 def simulate(times, torque, Ia=0.010, Ic=0.016, q0=(0.0, math.pi / 4, 0.0), dq0=(0.0, 0.0, 0.0),
-             std=0.0, hold=0.01, seed=2016, rtol=1e-12, atol=1e-13):
-    """State (q, dq) at each of `times` (increasing, from the start time) when the torque
-    torque(t_k) is held on [t_k, t_k+1) and the disturbance on each [kT, (k+1)T)."""
+             std=0.0, hold=0.01, seed=2016):
+    """State (q, dq) at each of `times` when torque(t_k) is held on [t_k, t_k+1)."""
     x = np.concatenate([q0, dq0]).astype(float)
     out = [x.copy()]
     for t0, t1 in zip(times[:-1], times[1:]):
-        tau = np.asarray(torque(t0), dtype=float)
-        # break points: disturbance boundaries inside (t0, t1)
-        points = [t0]
-        if std > 0:
-            k = math.floor(t0 / hold + 1e-9)
-            while (k + 1) * hold < t1 - 1e-12:
-                points.append((k + 1) * hold)
-                k += 1
-        points.append(t1)
-        for a, b in zip(points[:-1], points[1:]):
-            d = disturbance(std, seed, math.floor(a / hold + 1e-9)) if std > 0 else np.zeros(3)
-            sol = solve_ivp(rhs(Ia, Ic, tau + d), (a, b), x, method="DOP853", rtol=rtol, atol=atol)
-            x = sol.y[:, -1]
+        x = advance(x, t0, t1, torque(t0), Ia, Ic, std, hold, seed)
         out.append(x.copy())
     return np.array(out)
 

@@ -1,11 +1,17 @@
-"""The main job. Until the controller FMUs exist it is a demonstration of the plant FMU
-under fmpy: a scripted torque and the disturbance drive the spherical motor for 2 s; the
-trace goes to results/plant_demo.csv and a plot to results/plant_demo.png."""
+"""The main job: the chattering comparison of SPEC section 5 (the paper's Figures 12 and
+13), orchestrated from outside through the FMUs.
+
+Every controller FMU runs against the plant FMU in both scenarios (nominal; +30%/-25%
+inertia with a 0.3 N.m disturbance), 8 s at 1 ms, on the Gauss-Seidel fmpy master. It
+writes to results/: one CSV trace per run, metrics.csv and metrics.md, figures, and
+summary.md; and to target/fmu/: an SSP file and a container FMU per controller, whose runs
+are checked against the master."""
 
 import csv
 import math
 import pathlib
 import sys
+import time
 
 import matplotlib
 
@@ -13,61 +19,277 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "fmu-tests"))
-from slave import Slave, vec  # noqa: E402
+import cosim  # noqa: E402
+import metrics  # noqa: E402
+import orchestrations  # noqa: E402
 
-RESULTS = ROOT / "results"
+RESULTS = cosim.ROOT / "results"
+TARGET = np.array([1.0, math.pi / 4 + 1.0, 1.0])  # the step of SPEC section 5
+COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple"}
+AXES = ["alpha", "beta", "gamma"]
+PHI_SWEEP = [0.01, 0.03, 0.1, 0.3, 0.5, 1.0, 3.0, 10.0, 30.0]
+# The paper's claims (SPEC section 5), to set against what the FMUs show.
+PAPER_RISE = {"FuzzySMC": 0.47, "PDParallelSMC": 0.55, "SaturationSMC": 3.14}
 
 
-def torque(t):
-    # A slow sweep on each axis: enough to tumble the rotor through large angles.
-    return [0.01 * math.sin(2 * math.pi * 0.5 * t), 0.004 * math.cos(2 * math.pi * 0.3 * t), 0.002]
+def say(msg):
+    print(msg, flush=True)
 
 
-def plant_demo(stop=2.0, step=1e-3):
-    plant = Slave(ROOT / "target" / "fmu" / "SphericalMotor.fmu", name="plant")
-    names = vec("q") + vec("dq") + vec("shaft") + vec("tau_dist") + ["energy"]
-    try:
-        plant.start({"disturbance_std": 0.05})
-        tau = plant.vrs(vec("tau"))
-        n = round(stop / step)
-        rows = []
-        for k in range(n + 1):
-            t = k * step
-            u = torque(t)
-            rows.append([t] + u + list(plant.get(names)))
-            if k < n:
-                plant.fmu.setReal(tau, u)
-                plant.fmu.doStep(t, step)
-            if k % (n // 10) == 0:
-                print(f"  plant demo: t = {t:.2f} s", flush=True)
-    finally:
-        plant.close()
-    RESULTS.mkdir(exist_ok=True)
-    header = ["time"] + vec("tau") + names
-    with open(RESULTS / "plant_demo.csv", "w", newline="") as f:
+def write_trace(path, r):
+    with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-    a = np.array(rows)
-    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    for i, axis in enumerate(["alpha", "beta", "gamma"]):
-        ax[0].plot(a[:, 0], a[:, 4 + i], label=axis)
-    ax[0].set_ylabel("q [rad]")
-    ax[0].legend()
-    for i, c in enumerate("xyz"):
-        ax[1].plot(a[:, 0], a[:, 10 + i], label=f"shaft {c}")
-    ax[1].set_ylabel("shaft direction")
-    ax[1].legend()
-    ax[2].plot(a[:, 0], a[:, -1])
-    ax[2].set_ylabel("kinetic energy [J]")
-    ax[2].set_xlabel("time [s]")
-    fig.suptitle("SphericalMotor.fmu under fmpy: scripted torque + disturbance")
+        w.writerow(cosim.TRACE_COLUMNS)
+        w.writerows(np.round(cosim.trace_table(r), 15).tolist())
+
+
+def run_all():
+    runs, table = {}, []
+    (RESULTS / "traces").mkdir(parents=True, exist_ok=True)
+    total = len(cosim.CONTROLLERS) * len(cosim.SCENARIOS)
+    for i, (c, (s, pp)) in enumerate(((c, s) for c in cosim.CONTROLLERS for s in cosim.SCENARIOS.items()), 1):
+        t0 = time.perf_counter()
+        r = cosim.closed_loop(c, pp)
+        runs[c, s] = r
+        m = metrics.compute(r, TARGET)
+        table.append({"controller": c, "scenario": s, **m})
+        write_trace(RESULTS / "traces" / f"{c}_{s}.csv", r)
+        say(f"  [{i}/{total}] {c:14s} {s:9s} {time.perf_counter() - t0:5.2f} s   rise {m['rise_time_mean']:.3f} s   "
+            f"RMS e 2-8 s {m['rms_error_late']:.2e} rad   chattering {m['chattering_tv']:8.1f} N.m/s")
+    return runs, table
+
+
+def write_metrics(table):
+    keys = list(table[0].keys())
+    with open(RESULTS / "metrics.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(table)
+    lines = ["| controller | scenario | " + " | ".join(h for _, h, _ in metrics.COLUMNS) + " |",
+             "|---|---|" + "---|" * len(metrics.COLUMNS)]
+    for row in table:
+        cells = [fmt.format(row[k]) for k, _, fmt in metrics.COLUMNS]
+        lines.append(f"| {row['controller']} | {row['scenario']} | " + " | ".join(cells) + " |")
+    md = "\n".join(lines) + "\n"
+    (RESULTS / "metrics.md").write_text(md)
+    return md
+
+
+def plot_tracking(runs):
+    fig, ax = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
+    for j, s in enumerate(cosim.SCENARIOS):
+        for i in range(3):
+            a = ax[i, j]
+            for c in cosim.CONTROLLERS:
+                r = runs[c, s]
+                a.plot(r["time"], r["q"][:, i], color=COLORS[c], label=c, lw=1)
+            a.plot(r["time"], r["q_ref"][:, i], "k--", lw=0.8, label="reference")
+            a.set_ylabel(f"{AXES[i]} [rad]")
+            if i == 0:
+                a.set_title(f"{s}")
+        ax[2, j].set_xlabel("time [s]")
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle("Tracking of a +1 rad step on every axis")
     fig.tight_layout()
-    fig.savefig(RESULTS / "plant_demo.png", dpi=110)
-    print(f"wrote {RESULTS / 'plant_demo.csv'} and {RESULTS / 'plant_demo.png'}")
+    fig.savefig(RESULTS / "tracking.png", dpi=100)
+    plt.close(fig)
+
+
+def plot_torques(runs, scenario, window=(4.0, 4.1)):
+    fig, ax = plt.subplots(3, 2, figsize=(13, 9), gridspec_kw={"width_ratios": [2, 1]})
+    for i in range(3):
+        for c in cosim.CONTROLLERS:
+            r = runs[c, scenario]
+            ax[i, 0].plot(r["time"], r["tau"][:, i], color=COLORS[c], lw=0.6, label=c)
+            sel = (r["time"] >= window[0]) & (r["time"] <= window[1])
+            ax[i, 1].step(r["time"][sel], r["tau"][sel, i], where="post", color=COLORS[c], lw=0.8)
+        ax[i, 0].set_ylabel(f"tau {AXES[i]} [N.m]")
+        ax[i, 1].set_title(f"zoom {window[0]}-{window[1]} s" if i == 0 else "")
+    ax[2, 0].set_xlabel("time [s]")
+    ax[2, 1].set_xlabel("time [s]")
+    ax[0, 0].legend(fontsize=8, ncol=4)
+    fig.suptitle(f"Control torques, {scenario}: chattering is the fast switching in the zoom")
+    fig.tight_layout()
+    fig.savefig(RESULTS / f"torque_{scenario}.png", dpi=100)
+    plt.close(fig)
+
+
+def plot_surface(runs):
+    fig, ax = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
+    for j, s in enumerate(cosim.SCENARIOS):
+        for i in range(3):
+            for c in cosim.CONTROLLERS:
+                r = runs[c, s]
+                ax[i, j].plot(r["time"], r["S"][:, i], color=COLORS[c], lw=0.6, label=c)
+            ax[i, j].set_ylabel(f"S {AXES[i]} [rad/s]")
+            ax[i, j].set_ylim(-1.0, 0.5)
+            if i == 0:
+                ax[i, j].set_title(s)
+        ax[2, j].set_xlabel("time [s]")
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle("Sliding surface S = de + lambda e")
+    fig.tight_layout()
+    fig.savefig(RESULTS / "sliding_surface.png", dpi=100)
+    plt.close(fig)
+
+
+def plot_bars(table):
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4.5))
+    x = np.arange(len(cosim.CONTROLLERS))
+    for k, (key, label, log) in enumerate([("chattering_tv", "chattering: torque TV [N.m/s]", True),
+                                           ("rms_error_late", "RMS error 2-8 s [rad]", True),
+                                           ("rise_time_mean", "rise time 10-90% [s]", False)]):
+        for j, s in enumerate(cosim.SCENARIOS):
+            vals = [next(r[key] for r in table if r["controller"] == c and r["scenario"] == s)
+                    for c in cosim.CONTROLLERS]
+            ax[k].bar(x + (j - 0.5) * 0.38, vals, 0.38, label=s)
+        ax[k].set_xticks(x, cosim.CONTROLLERS, rotation=15)
+        ax[k].set_title(label)
+        if log:
+            ax[k].set_yscale("log")
+    ax[0].legend()
+    fig.tight_layout()
+    fig.savefig(RESULTS / "comparison_bars.png", dpi=100)
+    plt.close(fig)
+
+
+def phi_sweep():
+    rows = []
+    for phi in PHI_SWEEP:
+        for s, pp in cosim.SCENARIOS.items():
+            r = cosim.closed_loop("SaturationSMC", pp, {f"phi[{i}]": phi for i in (1, 2, 3)})
+            m = metrics.compute(r, TARGET)
+            rows.append({"phi": phi, "scenario": s, **m})
+    say(f"  boundary-layer sweep: {len(rows)} runs")
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    for s in cosim.SCENARIOS:
+        sel = [r for r in rows if r["scenario"] == s]
+        for k, (key, label) in enumerate([("chattering_tv", "chattering TV [N.m/s]"),
+                                          ("rms_error_late", "RMS error 2-8 s [rad]"),
+                                          ("rise_time_mean", "rise time [s]")]):
+            ax[k].plot([r["phi"] for r in sel], [r[key] for r in sel], "o-", label=s)
+            ax[k].set_xscale("log")
+            ax[k].set_xlabel("boundary layer phi [rad/s]")
+            ax[k].set_title(label)
+    ax[0].set_yscale("log")
+    ax[1].set_yscale("log")
+    ax[2].axhline(3.14, color="k", ls=":", label="paper: 3.14 s")
+    ax[2].legend()
+    fig.suptitle("SaturationSMC: boundary layer thickness sweep (K = 1 N.m)")
+    fig.tight_layout()
+    fig.savefig(RESULTS / "boundary_layer_sweep.png", dpi=100)
+    plt.close(fig)
+    return rows
+
+
+def check_orchestrations(stop=1.0):
+    """SSP and container runs of every controller (nominal and uncertain, first second)
+    against the master: the container must match the Gauss-Seidel master, the SSP the
+    Jacobi schedule fmpy.ssp uses."""
+    out = []
+    for c in cosim.CONTROLLERS:
+        orchestrations.write_ssp(c)
+        orchestrations.build_container(c)
+        for s, pp in cosim.SCENARIOS.items():
+            gs = cosim.closed_loop(c, pp, stop=stop)
+            jac = cosim.closed_loop(c, pp, stop=stop, scheme="jacobi")
+            _, q_ssp, _ = orchestrations.run_ssp(c, s, stop=stop)
+            _, q_ct, _ = orchestrations.run_container(c, s, stop=stop)
+            n = len(q_ssp)
+            out.append({
+                "controller": c, "scenario": s,
+                "container_vs_master": float(np.abs(q_ct - gs["q"][:len(q_ct)]).max()),
+                "ssp_vs_jacobi_master": float(np.abs(q_ssp - jac["q"][1:n + 1]).max()),
+                "jacobi_vs_gauss_seidel": float(np.abs(jac["q"] - gs["q"]).max()),
+            })
+    say(f"  SSP files and container FMUs written to {cosim.FMU_DIR} and checked")
+    return out
+
+
+def pick(table, c, s, key):
+    return next(r[key] for r in table if r["controller"] == c and r["scenario"] == s)
+
+
+def summary(table, md_table, sweep, orch):
+    C = cosim.CONTROLLERS
+    tv = {(c, s): pick(table, c, s, "chattering_tv") for c in C for s in cosim.SCENARIOS}
+    rise = {c: pick(table, c, "nominal", "rise_time_mean") for c in C}
+    err = {(c, s): pick(table, c, s, "rms_error_late") for c in C for s in cosim.SCENARIOS}
+    most = max(C, key=lambda c: tv[c, "nominal"])
+    smooth = sorted(C, key=lambda c: tv[c, "nominal"])
+    best_nom = min(C, key=lambda c: err[c, "nominal"])
+    best_unc = min(C, key=lambda c: err[c, "uncertain"])
+    order = sorted(C, key=lambda c: rise[c])
+    lines = ["# Chattering comparison: what the FMUs show", "",
+             "Generated by the main job (`./scripts/run.sh`) from the measured metrics; 8 s at 1 ms,",
+             "a +1 rad step on every axis from q0 = (0, pi/4, 0), Gauss-Seidel fmpy master.", "",
+             md_table, "", "## Against the paper's claims", ""]
+    lines.append(f"- **Chattering.** Paper: SMC chatters. Measured: {most} chatters most "
+                 f"(torque total variation {tv[most, 'nominal']:.0f} N.m/s nominal, {tv[most, 'uncertain']:.0f} uncertain), "
+                 f"then " + ", ".join(f"{c} {tv[c, 'nominal']:.1f}" for c in reversed(smooth[:-1])) +
+                 f" N.m/s. {'Agrees' if most == 'SMC' else 'Disagrees'}.")
+    lines.append("- **Rise time.** Paper: fuzzy 0.47 s < PD-parallel 0.55 s < saturation 3.14 s. Measured "
+                 "(nominal, mean of the axes): " + " < ".join(f"{c} {rise[c]:.3f} s" for c in order) + ".")
+    spread = max(rise.values()) - min(rise.values())
+    lines.append(f"  The four rise times lie within {spread:.2f} s of each other; ln(9)/lambda = "
+                 f"{math.log(9) / 5:.3f} s is the 10-90% rise of e' = -lambda e, the motion on the surface "
+                 "S = 0 once the equivalent term has brought the state there.")
+    if rise["SaturationSMC"] < 0.5 * PAPER_RISE["SaturationSMC"]:
+        lines.append(f"  The paper's 3.14 s for saturation does not appear with the spec's gains (K = 1 N.m, "
+                     f"phi = 0.5 rad/s): measured {rise['SaturationSMC']:.3f} s. Disagrees.")
+    nominal_sweep = [r for r in sweep if r["scenario"] == "nominal"]
+    slowest = max(nominal_sweep, key=lambda r: r["rise_time_mean"])
+    thinnest = min(nominal_sweep, key=lambda r: r["phi"])
+    lines.append(f"  Boundary-layer sweep (`boundary_layer_sweep.png`, nominal): the slowest rise is "
+                 f"{slowest['rise_time_mean']:.2f} s at phi = {slowest['phi']} rad/s; the thinnest layer, "
+                 f"phi = {thinnest['phi']}, chatters with TV {thinnest['chattering_tv']:.0f} N.m/s. "
+                 "Thickness trades chattering against reaching speed and error.")
+    lines.append(f"- **Error, nominal.** Paper: PD-parallel best. Measured: {best_nom} best "
+                 f"(RMS e 2-8 s = {err[best_nom, 'nominal']:.2e} rad); "
+                 + ", ".join(f"{c} {err[c, 'nominal']:.2e}" for c in C if c != best_nom) +
+                 f". {'Agrees' if best_nom == 'PDParallelSMC' else 'Disagrees'}.")
+    lines.append(f"- **Error, uncertain.** Paper: fuzzy best. Measured: {best_unc} best "
+                 f"(RMS e 2-8 s = {err[best_unc, 'uncertain']:.2e} rad); "
+                 + ", ".join(f"{c} {err[c, 'uncertain']:.2e}" for c in C if c != best_unc) +
+                 f". {'Agrees' if best_unc == 'FuzzySMC' else 'Disagrees'}.")
+    if best_unc == "SMC":
+        lines.append("  Under uncertainty the error is set by the switching gain against the model mismatch and "
+                     "the 0.3 N.m disturbance: SMC's full K = 1 N.m of switching dominates both and keeps the error "
+                     "smallest, at the price of the chattering; the smooth laws trade error for a quiet torque.")
+    lines += ["", "## The orchestrations agree", "",
+              "First second of every run, max |q| difference [rad]: the container FMU against the master "
+              "(Gauss-Seidel), the SSP run by fmpy.ssp against the master on fmpy.ssp's schedule (Jacobi: every "
+              "component steps on the previous round's values, starting from 0), and the two schedules "
+              "against each other.", "",
+              "| controller | scenario | container vs master | SSP vs master (Jacobi) | Jacobi vs Gauss-Seidel |",
+              "|---|---|---|---|---|"]
+    for o in orch:
+        lines.append(f"| {o['controller']} | {o['scenario']} | {o['container_vs_master']:.1e} | "
+                     f"{o['ssp_vs_jacobi_master']:.1e} | {o['jacobi_vs_gauss_seidel']:.1e} |")
+    lines += ["", "Figures: `tracking.png`, `torque_nominal.png`, `torque_uncertain.png`, `sliding_surface.png`, "
+              "`comparison_bars.png`, `boundary_layer_sweep.png`. Traces: `traces/<controller>_<scenario>.csv`.", ""]
+    (RESULTS / "summary.md").write_text("\n".join(lines))
+
+
+def main():
+    t0 = time.perf_counter()
+    say("== closed loops (8 s at 1 ms)")
+    runs, table = run_all()
+    md_table = write_metrics(table)
+    say("== figures")
+    plot_tracking(runs)
+    plot_torques(runs, "nominal")
+    plot_torques(runs, "uncertain")
+    plot_surface(runs)
+    plot_bars(table)
+    say("== boundary layer sweep")
+    sweep = phi_sweep()
+    say("== SSP and container orchestrations")
+    orch = check_orchestrations()
+    summary(table, md_table, sweep, orch)
+    say(md_table)
+    say(f"wrote {RESULTS}/ (metrics, figures, traces, summary.md) in {time.perf_counter() - t0:.1f} s")
 
 
 if __name__ == "__main__":
-    plant_demo()
+    sys.exit(main())

@@ -1,0 +1,181 @@
+"""The same closed loop in two published orchestrations besides the study's own master:
+an SSP file per controller (simulated by fmpy.ssp) and a container FMU per controller
+(built with fmpy's container FMU tooling, simulated by fmpy.simulate_fmu).
+
+Both wire the FMUs by their interface names: plant q[i], dq[i] -> controller q[i], dq[i];
+controller tau[i] -> plant tau[i]."""
+
+import copy
+import pathlib
+import shutil
+import tempfile
+import uuid
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+from fmpy.container_fmu.cli import create_container_fmu
+from fmpy.container_fmu.config import Component, Configuration, Connection
+from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssv
+
+from cosim import FMU_DIR, SCENARIOS, STEP, STOP, fmu
+from slave import vec
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+ET.register_namespace("ssd", SSD)
+ET.register_namespace("ssc", SSC)
+ET.register_namespace("ssv", SSV)
+
+# (start element, connector) -> (end element, connector)
+WIRES = [("plant", n, "controller", n) for n in vec("q") + vec("dq")] + \
+        [("controller", n, "plant", n) for n in vec("tau")]
+PLANT_PORTS = {"input": vec("tau"), "output": vec("q") + vec("dq") + vec("tau_dist")}
+CONTROLLER_PORTS = {"input": vec("q") + vec("dq"), "output": vec("tau") + vec("S") + vec("q_ref")}
+
+
+def _component(parent, name, source, ports):
+    c = ET.SubElement(parent, f"{{{SSD}}}Component", name=name, source=source,
+                      type="application/x-fmu-sharedlibrary")
+    connectors = ET.SubElement(c, f"{{{SSD}}}Connectors")
+    for kind, names in ports.items():
+        for n in names:
+            conn = ET.SubElement(connectors, f"{{{SSD}}}Connector", name=n, kind=kind)
+            ET.SubElement(conn, f"{{{SSC}}}Real")
+
+
+def _parameter_set(name, values):
+    root = ET.Element(f"{{{SSV}}}ParameterSet", version="1.0", name=name)
+    params = ET.SubElement(root, f"{{{SSV}}}Parameters")
+    for n, v in values.items():
+        p = ET.SubElement(params, f"{{{SSV}}}Parameter", name=n)
+        ET.SubElement(p, f"{{{SSV}}}Real", value=repr(float(v)))
+    return ET.ElementTree(root)
+
+
+def ssp_path(controller):
+    return FMU_DIR / f"{controller}_loop.ssp"
+
+
+def write_ssp(controller):
+    """target/fmu/<controller>_loop.ssp: SystemStructure.ssd, both FMUs in resources/, and
+    one parameter set per scenario (resources/<scenario>.ssv, plant parameters)."""
+    name = f"{controller}_loop"
+    root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name=name)
+    system = ET.SubElement(root, f"{{{SSD}}}System", name=name)
+    elements = ET.SubElement(system, f"{{{SSD}}}Elements")
+    # Component order is the order fmpy.ssp steps them in.
+    _component(elements, "plant", "resources/SphericalMotor.fmu", PLANT_PORTS)
+    _component(elements, "controller", f"resources/{controller}.fmu", CONTROLLER_PORTS)
+    connections = ET.SubElement(system, f"{{{SSD}}}Connections")
+    for a, ca, b, cb in WIRES:
+        ET.SubElement(connections, f"{{{SSD}}}Connection", startElement=a, startConnector=ca,
+                      endElement=b, endConnector=cb)
+    ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0", stopTime=repr(STOP))
+    path = ssp_path(controller)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("SystemStructure.ssd", ET.tostring(root, xml_declaration=True, encoding="UTF-8"))
+        z.write(fmu("SphericalMotor"), "resources/SphericalMotor.fmu")
+        z.write(fmu(controller), f"resources/{controller}.fmu")
+        for scenario, values in SCENARIOS.items():
+            tree = _parameter_set(scenario, {f"plant.{k}": v for k, v in values.items()})
+            z.writestr(f"resources/{scenario}.ssv", ET.tostring(tree.getroot(), xml_declaration=True, encoding="UTF-8"))
+    return path
+
+
+def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):
+    """fmpy.ssp on the SSP file. fmpy.ssp steps every component on the connector values of
+    the previous round (they start at 0), i.e. a Jacobi schedule; its row k holds the
+    values after step k. Returns q and tau after each step."""
+    path = ssp_path(controller)
+    params = read_ssv(str(path), resource=f"resources/{scenario}.ssv") if SCENARIOS[scenario] else None
+    r = simulate_ssp(str(path), stop_time=stop, step_size=step, parameter_set=params)
+    q = np.column_stack([r[f"plant.q[{i}]"] for i in (1, 2, 3)])
+    tau = np.column_stack([r[f"controller.tau[{i}]"] for i in (1, 2, 3)])
+    return r["time"], q, tau
+
+
+def container_path(controller):
+    return FMU_DIR / f"{controller}_loop_container.fmu"
+
+
+def _as_float64(v):
+    # fmpy's container configuration writes the connector's own type; its runtime wants
+    # the FMI 3 name for FMI 2 Reals.
+    c = copy.copy(v)
+    c.type = "Float64"
+    return c
+
+
+def build_container(controller):
+    """target/fmu/<controller>_loop_container.fmu: plant and controller inside one FMI 2.0
+    Co-Simulation FMU, stepped at 1 ms. It exposes the plant's parameters Ia, Ic and
+    disturbance_std (plant.*), the loop's signals, and the controller's outputs."""
+    plant_md = read_model_description(str(fmu("SphericalMotor")))
+    ctrl_md = read_model_description(str(fmu(controller)))
+    plant = Component(name="plant", filename=fmu("SphericalMotor"), modelDescription=plant_md)
+    ctrl = Component(name="controller", filename=fmu(controller), modelDescription=ctrl_md)
+    pv = {v.name: v for v in plant_md.modelVariables}
+    cv = {v.name: v for v in ctrl_md.modelVariables}
+    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"smc-fmu/{controller}_loop_container")) + "}"
+    md = ModelDescription(fmiVersion="2.0", modelName=f"{controller}_loop", instantiationToken=token,
+                          description=f"SphericalMotor closed loop with {controller} (container FMU)",
+                          variableNamingConvention="structured")
+    md.guid = token
+    md.coSimulation = CoSimulation(modelIdentifier="container_fmu", fixedInternalStepSize=STEP)
+    md.defaultExperiment = DefaultExperiment(startTime="0", stopTime=repr(STOP), stepSize=repr(STEP))
+    units = {}
+    for u in plant_md.unitDefinitions + ctrl_md.unitDefinitions:
+        units.setdefault(u.name, u)
+    md.unitDefinitions = list(units.values())
+    # The container runtime reserves value reference 0 for time: declare it, unmapped.
+    md.modelVariables.append(ModelVariable(type="Real", variability="continuous", causality="independent",
+                                           name="time", description="Simulation time"))
+    mappings = {}
+
+    def expose(component, src, prefix):
+        v = ModelVariable(type=src.type, variability=src.variability, causality=src.causality,
+                          name=f"{prefix}.{src.name}", initial=src.initial, start=src.start,
+                          description=src.description)
+        v.unit = src.unit
+        md.modelVariables.append(v)
+        mappings[v] = [(component, src)]
+        if v.causality == "output":
+            md.outputs.append(Unknown(variable=v))
+            md.initialUnknowns.append(Unknown(variable=v))
+
+    for n in ["Ia", "Ic", "disturbance_std"]:
+        expose(plant, pv[n], "plant")
+    for n in PLANT_PORTS["output"]:
+        expose(plant, pv[n], "plant")
+    for n in CONTROLLER_PORTS["output"]:
+        expose(ctrl, cv[n], "controller")
+    comps = {"plant": (plant, pv), "controller": (ctrl, cv)}
+    # Plant -> controller first: the runtime applies connections in order after each step,
+    # so the controller's torque is read after its inputs are fresh (Gauss-Seidel).
+    connections = [Connection(startElement=comps[a][0], startConnectors=[_as_float64(comps[a][1][ca])],
+                              endElement=comps[b][0], endConnectors=[_as_float64(comps[b][1][cb])])
+                   for a, ca, b, cb in WIRES]
+    config = Configuration(parallelDoStep=False, modelDescription=md, components=[plant, ctrl],
+                           connections=connections, variableMappings=mappings)
+    path = container_path(controller)
+    unzip = pathlib.Path(tempfile.mkdtemp())
+    try:
+        create_container_fmu(config, unzip, path)
+    finally:
+        shutil.rmtree(unzip, ignore_errors=True)
+    return path
+
+
+def run_container(controller, scenario="nominal", stop=STOP, step=STEP):
+    start = {f"plant.{k}": v for k, v in SCENARIOS[scenario].items()}
+    names = [f"plant.q[{i}]" for i in (1, 2, 3)] + [f"controller.tau[{i}]" for i in (1, 2, 3)]
+    r = simulate_fmu(str(container_path(controller)), stop_time=stop, step_size=step, output_interval=step,
+                     start_values=start, output=names)
+    q = np.column_stack([r[n] for n in names[:3]])
+    tau = np.column_stack([r[n] for n in names[3:]])
+    return r["time"], q, tau
