@@ -1,12 +1,20 @@
 #!/usr/bin/env bash
-# The whole test suite: Rust unit and C-ABI tests, then the packaged FMUs under fmpy.
+# The whole test suite: packaging, Rust unit / C-ABI / importer tests, then the packaged
+# FMUs under fmpy (pytest fmu-tests).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 source scripts/venv.sh
-echo "== cargo test"
-cargo test --release
+# The importer test uses the `fmi` crate, whose bindings are made by bindgen: libclang.
+if ! ldconfig -p | grep -q 'libclang[-.0-9]*\.so'; then
+  echo "== installing libclang-dev (for bindgen)"
+  sudo=""; [ "$(id -u)" = 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq libclang-dev
+fi
 echo "== packaging the FMUs"
 cargo run --release --bin package
+echo "== cargo test"
+cargo test --release
 echo "== pytest fmu-tests"
 "$PY" -m pytest fmu-tests -q

@@ -1,0 +1,110 @@
+"""The closed loop through the FMUs: the study's fmpy master against the independent
+closed-loop reference, the SSP and container orchestrations against the master, and the
+metrics against an independent computation."""
+
+import math
+
+import numpy as np
+import pytest
+
+import cosim
+import metrics
+import orchestrations
+from make_reference import LOOP_EVERY, loop_file
+
+RUNS = [(c, s) for c in cosim.CONTROLLERS for s in cosim.SCENARIOS]
+
+
+@pytest.mark.parametrize("controller,scenario", RUNS)
+def test_master_matches_independent_closed_loop_reference(controller, scenario):
+    ref = np.loadtxt(loop_file(controller, scenario), delimiter=",", skiprows=1)
+    r = cosim.closed_loop(controller, cosim.SCENARIOS[scenario])
+    q, tau = r["q"][::LOOP_EVERY], r["tau"][::LOOP_EVERY]
+    assert q.shape == ref[:, 1:4].shape
+    assert np.array_equal(r["time"][::LOOP_EVERY], ref[:, 0])
+    # Smooth and switching laws alike: 1e-6 rad. In these runs every sign decision of the
+    # switching laws agrees with the reference (the torques agree too, to 1e-6 N.m; one
+    # flipped sgn(S) would differ by 2 Ka or 2 K). A flip would move q by at most about
+    # the chattering band, K h / H ~ 0.1 rad/s in S, i.e. ~1e-2 rad: the tolerance would
+    # then have to be that band.
+    assert np.max(np.abs(q - ref[:, 1:4])) < 1e-6
+    assert np.max(np.abs(tau - ref[:, 4:7])) < 1e-6
+    # The loop does what it should: the step is tracked.
+    assert np.max(np.abs(r["q"][-1] - np.array([1.0, math.pi / 4 + 1.0, 1.0]))) < 0.05
+
+
+@pytest.fixture(scope="module")
+def orchestration_files():
+    for c in cosim.CONTROLLERS:
+        orchestrations.write_ssp(c)
+        orchestrations.build_container(c)
+
+
+@pytest.mark.parametrize("controller,scenario", RUNS)
+def test_container_fmu_matches_the_master(orchestration_files, controller, scenario):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(str(orchestrations.container_path(controller))) == []
+    t, q, tau = orchestrations.run_container(controller, scenario, stop=1.0)
+    r = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], stop=1.0)
+    assert len(t) == len(r["time"])
+    assert np.max(np.abs(q - r["q"])) < 1e-9
+    assert np.max(np.abs(tau - r["tau"])) < 1e-9
+
+
+@pytest.mark.parametrize("controller,scenario", RUNS)
+def test_ssp_matches_the_master_on_the_fmpy_ssp_schedule(orchestration_files, controller, scenario):
+    t, q, tau = orchestrations.run_ssp(controller, scenario, stop=1.0)
+    jac = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], stop=1.0, scheme="jacobi")
+    n = len(t)
+    assert n >= 999
+    # fmpy.ssp's row k holds the values after step k.
+    assert np.max(np.abs(q - jac["q"][1:n + 1])) < 1e-9
+    assert np.max(np.abs(tau - jac["tau"][1:n + 1])) < 1e-9
+    # Its Jacobi schedule delays the measurement by one step: the loops differ, visibly.
+    gs = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], stop=1.0)
+    assert np.max(np.abs(jac["q"] - gs["q"])) > 1e-4
+
+
+def independent_metrics(t, q, tau, target):
+    """The SPEC section 5 metrics written again with plain loops and a direct DFT."""
+    n = len(t)
+    out = {}
+    rises = []
+    for i in range(3):
+        y0, y1 = q[0][i], target[i]
+        t10 = next(t[k] for k in range(n) if (q[k][i] - y0) / (y1 - y0) >= 0.1)
+        t90 = next(t[k] for k in range(n) if (q[k][i] - y0) / (y1 - y0) >= 0.9)
+        rises.append(t90 - t10)
+    out["rise_time_mean"] = sum(rises) / 3
+    out["overshoot_pct"] = max(max(0.0, max((q[k][i] - target[i]) * math.copysign(1, target[i] - q[0][i])
+                                            for k in range(n))) / abs(target[i] - q[0][i]) * 100 for i in range(3))
+    sq = [(q[k][i] - target[i]) ** 2 for k in range(n) for i in range(3)]
+    out["rms_error"] = math.sqrt(sum(sq) / len(sq))
+    late = [(q[k][i] - target[i]) ** 2 for k in range(n) for i in range(3) if t[k] >= 2.0 - 1e-12]
+    out["rms_error_late"] = math.sqrt(sum(late) / len(late))
+    out["peak_torque"] = max(abs(x) for row in tau for x in row)
+    out["chattering_tv"] = sum(abs(tau[k + 1][i] - tau[k][i]) for k in range(n - 1) for i in range(3)) / (t[-1] - t[0])
+    # High-frequency RMS by Parseval over the DFT bins at or above 50 Hz.
+    idx = [k for k in range(n) if t[k] >= 1.0 - 1e-12]
+    m, dt = len(idx), t[1] - t[0]
+    power = 0.0
+    for i in range(3):
+        x = np.array([tau[k][i] for k in idx])
+        for f_bin in range(m):
+            freq = min(f_bin, m - f_bin) / (m * dt)
+            if freq >= 50.0:
+                X = np.sum(x * np.exp(-2j * np.pi * f_bin * np.arange(m) / m))
+                power += abs(X) ** 2 / m ** 2
+    out["hf_torque_rms"] = math.sqrt(power / 3)
+    return out
+
+
+@pytest.mark.parametrize("controller", ["SMC", "FuzzySMC"])
+def test_metrics_equal_an_independent_computation(controller):
+    r = cosim.closed_loop(controller, cosim.SCENARIOS["uncertain"], stop=2.5)
+    target = np.array([1.0, math.pi / 4 + 1.0, 1.0])
+    got = metrics.compute(r, target)
+    want = independent_metrics(list(r["time"]), r["q"].tolist(), r["tau"].tolist(), target)
+    for k, v in want.items():
+        assert got[k] == pytest.approx(v, rel=1e-9, abs=1e-12), k
+    assert got["chattering_tv"] > 0 and got["hf_torque_rms"] > 0
