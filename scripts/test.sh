@@ -15,6 +15,9 @@ fi
 echo "== packaging the FMUs"
 cargo run --release --bin package
 echo "== cargo test"
+rm -f target/hostile-summary.txt
 cargo test --release
+echo "== hostile-importer summary"
+cat target/hostile-summary.txt
 echo "== pytest fmu-tests"
 "$PY" -m pytest fmu-tests -q

@@ -111,7 +111,14 @@ impl Model for SphericalMotor {
         vars.set_vec3(v::SHAFT, &r.column(2).into_owned());
         let d = disturbance(vars);
         vars.set_vec3(v::TAU_DIST, &d.value(d.interval(time)));
-        vars.set(v::ENERGY, dynamics::kinetic_energy(m, &self.q, &self.dq));
+        let energy = dynamics::kinetic_energy(m, &self.q, &self.dq);
+        if !energy.is_finite() {
+            return Err(format!(
+                "the kinetic energy overflows (dq = {:?})",
+                self.dq.as_slice()
+            ));
+        }
+        vars.set(v::ENERGY, energy);
         Ok(())
     }
 
@@ -144,9 +151,15 @@ impl Model for SphericalMotor {
             let dt = (seg_end - t) / n as f64;
             for i in 0..n {
                 match rk4(m, &self.q, &self.dq, &f, dt) {
-                    Ok((q, dq)) => {
+                    Ok((q, dq)) if q.iter().chain(dq.iter()).all(|x| x.is_finite()) => {
                         self.q = q;
                         self.dq = dq;
+                    }
+                    Ok(_) => {
+                        return StepResult::Failed(format!(
+                            "the state overflowed at t = {} (torque {tau:?}): the inputs or parameters are out of any physical range",
+                            t + i as f64 * dt
+                        ));
                     }
                     Err(s) => {
                         return StepResult::Stopped {
@@ -240,6 +253,32 @@ mod tests {
             r => panic!("expected a stop, got {r:?}"),
         }
         assert!(m.q[1].sin().abs() >= 1e-6);
+    }
+
+    #[test]
+    fn an_overflowing_state_is_an_error() {
+        let (mut m, mut vars) = setup([0.0; 3]);
+        vars.set_vec3(v::TAU, &Vector3::new(1e300, -1e300, 1e300));
+        assert!(
+            matches!(m.step(&mut vars, 0.0, 1e-3), StepResult::Failed(r) if r.contains("overflowed"))
+        );
+        assert!(
+            m.q.iter().all(|x| x.is_finite()),
+            "the last good state is kept"
+        );
+    }
+
+    #[test]
+    fn a_huge_initial_rate_is_refused() {
+        let mut vars = Vars::new(SphericalMotor::info());
+        vars.set(v::DQ0[0], 1e300);
+        let mut m = SphericalMotor::new();
+        assert!(
+            m.initialize(&mut vars, 0.0).is_err(),
+            "the energy overflows"
+        );
+        let r = m.step(&mut vars, 0.0, 1e-3);
+        assert!(matches!(r, StepResult::Failed(_)), "{r:?}");
     }
 
     #[test]

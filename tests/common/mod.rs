@@ -2,6 +2,8 @@
 //! that records every message.
 #![allow(dead_code)]
 
+pub mod dl;
+
 use smc_fmu::fmi::ffi::*;
 use std::cell::RefCell;
 use std::ffi::{CStr, CString};

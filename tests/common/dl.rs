@@ -1,0 +1,147 @@
+//! Loads a packaged .fmu as an importer does: unzip it, dlopen
+//! `binaries/linux64/<modelIdentifier>.so`, look every fmi2 function up by name.
+#![allow(dead_code, non_snake_case)]
+
+use smc_fmu::fmi::ffi::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
+    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+};
+use std::ffi::{c_void, CString};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+type VR = *const fmi2ValueReference;
+
+macro_rules! api {
+    ($($name:ident: fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
+        /// Every fmi2 function of one loaded FMU.
+        pub struct Api {
+            $(pub $name: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
+            handle: *mut c_void,
+        }
+        impl Api {
+            unsafe fn resolve(handle: *mut c_void) -> Api {
+                Api {
+                    $($name: {
+                        let sym = CString::new(stringify!($name)).unwrap();
+                        let p = libc::dlsym(handle, sym.as_ptr());
+                        assert!(!p.is_null(), "{} is not exported", stringify!($name));
+                        std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(p)
+                    },)*
+                    handle,
+                }
+            }
+        }
+    };
+}
+
+api! {
+    fmi2GetTypesPlatform: fn() -> *const libc::c_char;
+    fmi2GetVersion: fn() -> *const libc::c_char;
+    fmi2SetDebugLogging: fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
+    fmi2Instantiate: fn(fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
+    fmi2FreeInstance: fn(fmi2Component);
+    fmi2SetupExperiment: fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status;
+    fmi2EnterInitializationMode: fn(fmi2Component) -> fmi2Status;
+    fmi2ExitInitializationMode: fn(fmi2Component) -> fmi2Status;
+    fmi2Terminate: fn(fmi2Component) -> fmi2Status;
+    fmi2Reset: fn(fmi2Component) -> fmi2Status;
+    fmi2GetReal: fn(fmi2Component, VR, usize, *mut fmi2Real) -> fmi2Status;
+    fmi2GetInteger: fn(fmi2Component, VR, usize, *mut fmi2Integer) -> fmi2Status;
+    fmi2GetBoolean: fn(fmi2Component, VR, usize, *mut fmi2Boolean) -> fmi2Status;
+    fmi2GetString: fn(fmi2Component, VR, usize, *mut fmi2String) -> fmi2Status;
+    fmi2SetReal: fn(fmi2Component, VR, usize, *const fmi2Real) -> fmi2Status;
+    fmi2SetInteger: fn(fmi2Component, VR, usize, *const fmi2Integer) -> fmi2Status;
+    fmi2SetBoolean: fn(fmi2Component, VR, usize, *const fmi2Boolean) -> fmi2Status;
+    fmi2SetString: fn(fmi2Component, VR, usize, *const fmi2String) -> fmi2Status;
+    fmi2GetFMUstate: fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
+    fmi2SetFMUstate: fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
+    fmi2FreeFMUstate: fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
+    fmi2SerializedFMUstateSize: fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status;
+    fmi2SerializeFMUstate: fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
+    fmi2DeSerializeFMUstate: fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
+    fmi2GetDirectionalDerivative: fn(fmi2Component, VR, usize, VR, usize, *const fmi2Real, *mut fmi2Real) -> fmi2Status;
+    fmi2SetRealInputDerivatives: fn(fmi2Component, VR, usize, *const fmi2Integer, *const fmi2Real) -> fmi2Status;
+    fmi2GetRealOutputDerivatives: fn(fmi2Component, VR, usize, *const fmi2Integer, *mut fmi2Real) -> fmi2Status;
+    fmi2DoStep: fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
+    fmi2CancelStep: fn(fmi2Component) -> fmi2Status;
+    fmi2GetStatus: fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status;
+    fmi2GetRealStatus: fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
+    fmi2GetIntegerStatus: fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status;
+    fmi2GetBooleanStatus: fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status;
+    fmi2GetStringStatus: fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
+}
+
+/// A packaged FMU, unzipped and loaded.
+pub struct Fmu {
+    pub id: String,
+    pub guid: String,
+    pub api: Api,
+    dir: PathBuf,
+}
+
+pub fn fmu_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu")
+}
+
+fn extract(fmu: &Path, dir: &Path) -> String {
+    let file = std::fs::File::open(fmu).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}; run `cargo run --release --bin package` first",
+            fmu.display()
+        )
+    });
+    let mut zip = zip::ZipArchive::new(file).unwrap();
+    zip.extract(dir).unwrap();
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut xml)
+        .unwrap();
+    xml
+}
+
+/// The value of attribute `name` in the first element that has it (enough for a GUID).
+fn attribute(xml: &str, name: &str) -> String {
+    let key = format!("{name}=\"");
+    let start = xml.find(&key).unwrap() + key.len();
+    xml[start..start + xml[start..].find('"').unwrap()].to_string()
+}
+
+impl Fmu {
+    pub fn load(id: &str) -> Fmu {
+        let dir = std::env::temp_dir().join(format!(
+            "smc-fmu-{}-{}-{:?}",
+            id,
+            std::process::id(),
+            std::thread::current().id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let xml = extract(&fmu_dir().join(format!("{id}.fmu")), &dir);
+        let so = dir.join(format!("binaries/linux64/{id}.so"));
+        let path = CString::new(so.to_str().unwrap()).unwrap();
+        let handle = unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+        assert!(!handle.is_null(), "dlopen {}", so.display());
+        Fmu {
+            id: id.into(),
+            guid: attribute(&xml, "guid"),
+            api: unsafe { Api::resolve(handle) },
+            dir,
+        }
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { libc::dlclose(self.api.handle) };
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+pub const ALL: [&str; 5] = [
+    "SphericalMotor",
+    "SMC",
+    "SaturationSMC",
+    "PDParallelSMC",
+    "FuzzySMC",
+];
