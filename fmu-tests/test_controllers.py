@@ -118,3 +118,13 @@ def test_bad_parameters_are_errors_with_messages(law):
         assert s.messages[-1][1] == "logStatusError" and "surface" in s.messages[-1][2]
     finally:
         s.close()
+
+
+@pytest.mark.parametrize("name", ["SphericalMotor"] + CONTROLLERS)
+def test_fmpy_simulate_default_experiment_logs_nothing(name):
+    from fmpy import read_model_description, simulate_fmu
+    messages = []
+    md = read_model_description(str(fmu_path(name)))
+    result = simulate_fmu(str(fmu_path(name)), logger=lambda *a: messages.append(a))
+    assert result["time"][-1] == pytest.approx(float(md.defaultExperiment.stopTime))
+    assert messages == []

@@ -19,5 +19,7 @@ rm -f target/hostile-summary.txt
 cargo test --release
 echo "== hostile-importer summary"
 cat target/hostile-summary.txt
+echo "== valgrind memcheck"
+./scripts/leakcheck.sh
 echo "== pytest fmu-tests"
 "$PY" -m pytest fmu-tests -q

@@ -112,8 +112,10 @@ fn call_logger(
 /// The modelIdentifier this shared library was packaged as (its file name), if it is one.
 /// One library serves every model; inside `<id>.fmu` it must only instantiate `<id>`.
 fn packaged_identifier() -> Option<&'static str> {
-    static ID: OnceLock<Option<String>> = OnceLock::new();
-    ID.get_or_init(|| {
+    // Holds a &'static str of the model table, not an allocation: the library may be
+    // dlclosed, and a cached String would then be lost memory.
+    static ID: OnceLock<Option<&'static str>> = OnceLock::new();
+    *ID.get_or_init(|| {
         let mut info: libc::Dl_info = unsafe { std::mem::zeroed() };
         let addr = fmi2GetVersion as *const c_void;
         // SAFETY: dladdr only reads the loader's tables for an address inside this library.
@@ -127,9 +129,8 @@ fn packaged_identifier() -> Option<&'static str> {
             .file_stem()?
             .to_string_lossy()
             .into_owned();
-        models::by_identifier(&stem).map(|_| stem)
+        models::by_identifier(&stem).map(|e| (e.info)().identifier)
     })
-    .as_deref()
 }
 
 /// A C string argument, or None for NULL or invalid UTF-8.

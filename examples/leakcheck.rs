@@ -1,0 +1,126 @@
+//! Memory check driver, meant to run under valgrind (scripts/leakcheck.sh): for every
+//! packaged FMU, dlopened like an importer does, 10,000 instantiate/free cycles and every
+//! FMU-state function, including the error paths that log.
+//!
+//!     cargo build --release --example leakcheck && valgrind ... target/release/examples/leakcheck
+
+#[path = "../tests/common/dl.rs"]
+#[allow(dead_code)]
+mod dl;
+
+use smc_fmu::fmi::ffi::*;
+use std::ffi::{c_char, c_void, CString};
+use std::ptr::{null, null_mut};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+static MESSAGES: AtomicUsize = AtomicUsize::new(0);
+
+unsafe extern "C" fn count(
+    _: *mut c_void,
+    _: fmi2String,
+    _: fmi2Status,
+    _: fmi2String,
+    _: fmi2String,
+) {
+    MESSAGES.fetch_add(1, Ordering::Relaxed);
+}
+
+fn main() {
+    let cycles: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(10_000);
+    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+    let cb = fmi2CallbackFunctions {
+        // SAFETY: the FMUs pass no variadic arguments (their messages are preformatted).
+        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(count as Fixed) }),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
+    let name = CString::new("leakcheck").unwrap();
+    for id in dl::ALL {
+        let f = dl::Fmu::load(id);
+        let a = &f.api;
+        let guid = CString::new(f.guid.as_str()).unwrap();
+        unsafe {
+            // Instantiate / free, with some work in between every tenth time.
+            for k in 0..cycles {
+                let c = (a.fmi2Instantiate)(
+                    name.as_ptr(),
+                    fmi2CoSimulation,
+                    guid.as_ptr(),
+                    null(),
+                    &cb,
+                    0,
+                    0,
+                );
+                assert!(!c.is_null());
+                if k % 10 == 0 {
+                    (a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0);
+                    (a.fmi2EnterInitializationMode)(c);
+                    (a.fmi2ExitInitializationMode)(c);
+                    (a.fmi2DoStep)(c, 0.0, 1e-3, 0);
+                    let mut x = [0.0; 3];
+                    (a.fmi2GetReal)(c, [0u32, 1, 2].as_ptr(), 3, x.as_mut_ptr());
+                    (a.fmi2GetReal)(c, [9999u32].as_ptr(), 1, x.as_mut_ptr()); // an error, logged
+                    (a.fmi2Reset)(c);
+                }
+                (a.fmi2FreeInstance)(c);
+            }
+            // Every state function, on good and bad input.
+            let c = (a.fmi2Instantiate)(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                null(),
+                &cb,
+                0,
+                0,
+            );
+            (a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0);
+            (a.fmi2EnterInitializationMode)(c);
+            (a.fmi2ExitInitializationMode)(c);
+            for k in 0..200 {
+                let mut s: fmi2FMUstate = null_mut();
+                assert_eq!((a.fmi2GetFMUstate)(c, &mut s), fmi2OK);
+                assert_eq!((a.fmi2GetFMUstate)(c, &mut s), fmi2OK); // overwrite in place
+                (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 0);
+                let mut size = 0;
+                assert_eq!((a.fmi2SerializedFMUstateSize)(c, s, &mut size), fmi2OK);
+                let mut buf = vec![0u8; size];
+                assert_eq!(
+                    (a.fmi2SerializeFMUstate)(c, s, buf.as_mut_ptr() as *mut c_char, size),
+                    fmi2OK
+                );
+                let mut t: fmi2FMUstate = null_mut();
+                assert_eq!(
+                    (a.fmi2DeSerializeFMUstate)(c, buf.as_ptr() as *const c_char, size, &mut t),
+                    fmi2OK
+                );
+                assert_eq!(
+                    (a.fmi2DeSerializeFMUstate)(c, buf.as_ptr() as *const c_char, size, &mut t),
+                    fmi2OK
+                );
+                assert_eq!((a.fmi2SetFMUstate)(c, t), fmi2OK);
+                buf[size / 2] ^= 0x10;
+                let mut bad: fmi2FMUstate = null_mut();
+                assert_eq!(
+                    (a.fmi2DeSerializeFMUstate)(c, buf.as_ptr() as *const c_char, size, &mut bad),
+                    fmi2Error
+                );
+                assert!(bad.is_null());
+                assert_eq!((a.fmi2Reset)(c), fmi2OK); // out of the Error state
+                assert_eq!((a.fmi2SetFMUstate)(c, s), fmi2OK); // and back to StepComplete
+                assert_eq!((a.fmi2FreeFMUstate)(c, &mut s), fmi2OK);
+                assert_eq!((a.fmi2FreeFMUstate)(c, &mut t), fmi2OK);
+            }
+            (a.fmi2FreeInstance)(c);
+        }
+        println!("{id}: {cycles} instantiate/free cycles and 200 rounds of state functions");
+    }
+    println!("{} messages logged", MESSAGES.load(Ordering::Relaxed));
+}
