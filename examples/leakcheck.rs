@@ -5,7 +5,6 @@
 //!     cargo build --release --example leakcheck && valgrind ... target/release/examples/leakcheck
 
 #[path = "../tests/common/dl.rs"]
-#[allow(dead_code)]
 mod dl;
 
 use smc_fmu::fmi::ffi::*;
