@@ -83,6 +83,11 @@ pub fn centrifugal_matrix(m: Inertia, beta: f64) -> Matrix3<f64> {
 /// B(q) v1 + C(q) v2, written out: the matrices are sparse and this runs in every RK4 stage.
 pub fn velocity_terms(m: Inertia, beta: f64, dq: &Vector3<f64>) -> Vector3<f64> {
     let (s, c) = beta.sin_cos();
+    velocity_terms_sc(m, s, c, dq)
+}
+
+/// `velocity_terms` with s = sin beta, c = cos beta already known.
+fn velocity_terms_sc(m: Inertia, s: f64, c: f64, dq: &Vector3<f64>) -> Vector3<f64> {
     let (da, db, dg) = (dq[0], dq[1], dq[2]);
     Vector3::new(
         2.0 * (m.ia - m.ic) * s * c * da * db - m.ic * s * db * dg,
@@ -99,19 +104,44 @@ pub fn acceleration(
     tau: &Vector3<f64>,
 ) -> Result<Vector3<f64>, Singular> {
     let (s, c) = q[1].sin_cos();
+    acceleration_sc(m, q[1], s, c, dq, tau)
+}
+
+/// `acceleration` at beta with s = sin beta, c = cos beta already known.
+pub fn acceleration_sc(
+    m: Inertia,
+    beta: f64,
+    s: f64,
+    c: f64,
+    dq: &Vector3<f64>,
+    tau: &Vector3<f64>,
+) -> Result<Vector3<f64>, Singular> {
     if s.abs() < SINGULARITY_THRESHOLD {
-        return Err(Singular { beta: q[1] });
+        return Err(Singular { beta });
     }
-    let r = tau - velocity_terms(m, q[1], dq);
+    let r = tau - velocity_terms_sc(m, s, c, dq);
     // H = [[h11, 0, h13], [0, Ia, 0], [h13, 0, Ic]]: the alpha-gamma block is 2x2.
     let h11 = m.ia * s * s + m.ic * c * c;
     let h13 = m.ic * c;
-    let det13 = m.ia * m.ic * s * s;
+    let inv_det13 = 1.0 / (m.ia * m.ic * s * s);
     Ok(Vector3::new(
-        (m.ic * r[0] - h13 * r[2]) / det13,
+        (m.ic * r[0] - h13 * r[2]) * inv_det13,
         r[1] / m.ia,
-        (h11 * r[2] - h13 * r[0]) / det13,
+        (h11 * r[2] - h13 * r[0]) * inv_det13,
     ))
+}
+
+/// (sin, cos) of beta + d from (sin beta, cos beta): by the addition theorem with the
+/// Taylor series of sin d and cos d (truncation below 1e-17 for |d| < 0.01), which is
+/// much cheaper than a new sin_cos; larger d calls sin_cos.
+pub fn sin_cos_shifted(beta: f64, s: f64, c: f64, d: f64) -> (f64, f64) {
+    if d.abs() >= 0.01 {
+        return (beta + d).sin_cos();
+    }
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
+    (s * cd + c * sd, c * cd - s * sd)
 }
 
 /// Kinetic energy T = 1/2 Ia (b'^2 + a'^2 sin^2 b) + 1/2 Ic (g' + a' cos b)^2.
@@ -199,6 +229,22 @@ mod tests {
                 d_dt - dt_dq,
                 tau[i]
             );
+        }
+    }
+
+    #[test]
+    fn shifted_sin_cos_equals_sin_cos() {
+        for k in -50..=50 {
+            let beta = 0.7 + k as f64 * 0.13;
+            let (s, c) = beta.sin_cos();
+            for d in [0.0, 1e-9, -3e-5, 1e-4, 0.004, -0.0099, 0.02, -0.5] {
+                let (s2, c2) = sin_cos_shifted(beta, s, c, d);
+                let (s3, c3) = (beta + d).sin_cos();
+                assert!(
+                    (s2 - s3).abs() < 1e-15 && (c2 - c3).abs() < 1e-15,
+                    "beta {beta} d {d}"
+                );
+            }
         }
     }
 

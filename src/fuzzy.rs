@@ -8,6 +8,10 @@
 /// Most sets per variable the engine handles (stack arrays size).
 pub const MAX_SETS: usize = 16;
 
+/// Longest stretch of the output grid aggregated in a stack buffer (the default resolution
+/// needs at most 101); longer stretches are scanned point by point instead.
+const SCAN: usize = 128;
+
 /// Triangle with feet `a`, `c` and peak `b` (a < b < c).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Triangle {
@@ -37,6 +41,67 @@ impl Triangle {
             (self.c - x) / (self.c - self.b)
         }
     }
+}
+
+/// An output set clipped at `level`, with its slopes inverted for the centroid scan.
+#[derive(Clone, Copy, Default)]
+struct Clipped {
+    a: f64,
+    c: f64,
+    up: f64,
+    down: f64,
+    level: f64,
+}
+
+impl Clipped {
+    fn new(t: &Triangle, level: f64) -> Clipped {
+        Clipped {
+            a: t.a,
+            c: t.c,
+            up: 1.0 / (t.b - t.a),
+            down: 1.0 / (t.c - t.b),
+            level,
+        }
+    }
+    /// min(level, triangle(x)), without branches: the rising and falling lines, the
+    /// lower of the two, floored at 0 (outside the support one of them is negative).
+    #[inline]
+    fn at(&self, x: f64) -> f64 {
+        ((x - self.a) * self.up)
+            .min((self.c - x) * self.down)
+            .max(0.0)
+            .min(self.level)
+    }
+}
+
+/// (sum u mu(u), sum mu(u)) over grid points first..=last. The two halves are summed
+/// separately, each from its end inwards: on a symmetric grid a symmetric aggregate then
+/// gives exactly opposite sums (F(0, 0) = 0 exactly, F odd to the last bit), and the two
+/// independent sums also run faster.
+#[inline]
+fn centroid_sums(
+    first: usize,
+    last: usize,
+    u: impl Fn(usize) -> f64,
+    mu: impl Fn(usize) -> f64,
+) -> (f64, f64) {
+    let (mut num_lo, mut num_hi, mut den_lo, mut den_hi) = (0.0, 0.0, 0.0, 0.0);
+    let (mut a, mut b) = (first, last);
+    while a < b {
+        let (ma, mb) = (mu(a), mu(b));
+        num_lo += u(a) * ma;
+        num_hi += u(b) * mb;
+        den_lo += ma;
+        den_hi += mb;
+        a += 1;
+        b -= 1;
+    }
+    let (mut num, mut den) = (num_lo + num_hi, den_lo + den_hi);
+    if a == b {
+        num += u(a) * mu(a);
+        den += mu(a);
+    }
+    (num, den)
 }
 
 /// A linguistic variable: a universe of discourse and its fuzzy sets.
@@ -123,47 +188,55 @@ impl Mamdani {
         if !fired {
             return 0.0;
         }
-        // The aggregate is zero outside the supports of the clipped sets: scan only there.
+        // Only the clipped sets matter (at most one per fired rule), and the aggregate is
+        // zero outside their supports: scan only there. Slopes are inverted once here, so
+        // the scan multiplies instead of divides.
+        let mut active = [Clipped::default(); MAX_SETS];
+        let mut n_active = 0;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (k, s) in self.output.sets.iter().enumerate() {
             if level[k] > 0.0 {
+                active[n_active] = Clipped::new(s, level[k]);
+                n_active += 1;
                 lo = lo.min(s.a);
                 hi = hi.max(s.c);
             }
         }
+        let active = &active[..n_active];
         let (umin, umax) = (self.output.min, self.output.max);
         let n = resolution.max(2);
         let m = (n - 1) as f64;
-        let du = (umax - umin) / m;
+        let inv_m = 1.0 / m;
+        let du = (umax - umin) * inv_m;
         let first = (((lo - umin) / du).floor().max(0.0)) as usize;
         let last = ((((hi - umin) / du).ceil()) as usize).min(n - 1);
         // Grid point p as ((m - p) umin + p umax) / m, so that a symmetric universe gives an
         // exactly symmetric grid; the sum runs in pairs from both ends, so that a symmetric
         // aggregate gives exactly 0 (F(0, 0) = 0).
-        let point = |p: usize| {
-            let u = (umin * (m - p as f64) + umax * p as f64) / m;
-            let mut mu = 0.0f64;
-            for (k, s) in self.output.sets.iter().enumerate() {
-                if level[k] > 0.0 {
-                    mu = mu.max(level[k].min(s.membership(u)));
+        // (u32 -> f64 converts in one instruction, usize -> f64 does not.)
+        let grid = |p: usize| {
+            let p = f64::from(p as u32);
+            (umin * (m - p) + umax * p) * inv_m
+        };
+        let span = last + 1 - first;
+        let (num, den) = if span <= SCAN {
+            // Aggregate set by set over each set's own stretch of the grid (a point lies in
+            // the support of at most two neighbouring sets), then sum.
+            let mut agg = [0.0f64; SCAN];
+            for s in active {
+                let from = (((s.a - umin) / du).ceil().max(first as f64)) as usize;
+                let to = ((((s.c - umin) / du).floor()) as usize).min(last);
+                for p in from..=to {
+                    let x = &mut agg[p - first];
+                    *x = x.max(s.at(grid(p)));
                 }
             }
-            (u, mu)
+            centroid_sums(first, last, grid, |p| agg[p - first])
+        } else {
+            centroid_sums(first, last, grid, |p| {
+                active.iter().fold(0.0f64, |mu, s| mu.max(s.at(grid(p))))
+            })
         };
-        let (mut num, mut den) = (0.0, 0.0);
-        let (mut a, mut b) = (first, last);
-        while a < b {
-            let ((ua, ma), (ub, mb)) = (point(a), point(b));
-            num += ua * ma + ub * mb;
-            den += ma + mb;
-            a += 1;
-            b -= 1;
-        }
-        if a == b {
-            let (u, mu) = point(a);
-            num += u * mu;
-            den += mu;
-        }
         if den > 0.0 {
             num / den
         } else {

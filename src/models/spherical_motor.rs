@@ -38,7 +38,8 @@ pub fn substep_count(len: f64, max: f64) -> usize {
     ((len / max) * (1.0 - 1e-12)).ceil().max(1.0) as usize
 }
 
-/// One classic RK4 step of the state (q, dq) with constant generalized force `f`.
+/// One classic RK4 step of the state (q, dq) with constant generalized force `f`. The
+/// stages' sin/cos of beta come from the first one's by a small shift.
 pub fn rk4(
     m: Inertia,
     q: &Vector3<f64>,
@@ -47,13 +48,19 @@ pub fn rk4(
     dt: f64,
 ) -> Result<(Vector3<f64>, Vector3<f64>), Singular> {
     let h2 = 0.5 * dt;
-    let a1 = dynamics::acceleration(m, q, dq, f)?;
+    let b = q[1];
+    let (s, c) = b.sin_cos();
+    let stage = |d: f64, v: &Vector3<f64>| {
+        let (s, c) = dynamics::sin_cos_shifted(b, s, c, d);
+        dynamics::acceleration_sc(m, b + d, s, c, v, f)
+    };
+    let a1 = dynamics::acceleration_sc(m, b, s, c, dq, f)?;
     let (q2, v2) = (q + dq * h2, dq + a1 * h2);
-    let a2 = dynamics::acceleration(m, &q2, &v2, f)?;
+    let a2 = stage(q2[1] - b, &v2)?;
     let (q3, v3) = (q + v2 * h2, dq + a2 * h2);
-    let a3 = dynamics::acceleration(m, &q3, &v3, f)?;
+    let a3 = stage(q3[1] - b, &v3)?;
     let (q4, v4) = (q + v3 * dt, dq + a3 * dt);
-    let a4 = dynamics::acceleration(m, &q4, &v4, f)?;
+    let a4 = stage(q4[1] - b, &v4)?;
     let s = dt / 6.0;
     Ok((
         q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * s,

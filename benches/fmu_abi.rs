@@ -1,0 +1,281 @@
+//! `cargo bench`: the packaged FMUs measured through the C ABI, loaded like an importer
+//! loads them (unzip, dlopen, dlsym). Needs `cargo run --release --bin package` first.
+//! Prints a table and writes it to target/bench-results.md.
+//!
+//! Each figure is the fastest of several repetitions (the least disturbed by the rest of
+//! the machine), on one thread.
+
+#[path = "../tests/common/dl.rs"]
+mod dl;
+
+use smc_fmu::fmi::ffi::*;
+use smc_fmu::model::{Causality, ModelInfo};
+use std::ffi::{c_void, CString};
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::ptr::{null, null_mut};
+use std::time::Instant;
+
+unsafe extern "C" fn quiet(
+    _: *mut c_void,
+    _: fmi2String,
+    _: fmi2Status,
+    _: fmi2String,
+    _: fmi2String,
+) {
+}
+
+fn callbacks() -> fmi2CallbackFunctions {
+    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+    fmi2CallbackFunctions {
+        // SAFETY: the FMUs pass no variadic arguments.
+        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(quiet as Fixed) }),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    }
+}
+
+fn info(id: &str) -> &'static ModelInfo {
+    (smc_fmu::models::by_identifier(id).unwrap().info)()
+}
+
+fn vrs(id: &str, names: &[&str]) -> Vec<u32> {
+    names
+        .iter()
+        .map(|n| info(id).variables.iter().find(|v| v.name == *n).unwrap().vr as u32)
+        .collect()
+}
+
+fn of_causality(id: &str, c: Causality) -> Vec<u32> {
+    info(id)
+        .variables
+        .iter()
+        .filter(|v| v.causality == c && v.ty == smc_fmu::model::VarType::Real)
+        .map(|v| v.vr as u32)
+        .collect()
+}
+
+struct Bench<'a> {
+    f: &'a dl::Fmu,
+    cb: Box<fmi2CallbackFunctions>,
+    name: CString,
+    guid: CString,
+}
+
+impl<'a> Bench<'a> {
+    fn new(f: &'a dl::Fmu) -> Self {
+        Bench {
+            f,
+            cb: Box::new(callbacks()),
+            name: CString::new("bench").unwrap(),
+            guid: CString::new(f.guid.as_str()).unwrap(),
+        }
+    }
+    /// Instantiated and initialized, with `params` set in initialization mode.
+    fn instance(&self, params: &[(u32, f64)]) -> fmi2Component {
+        let a = &self.f.api;
+        unsafe {
+            let c = (a.fmi2Instantiate)(
+                self.name.as_ptr(),
+                fmi2CoSimulation,
+                self.guid.as_ptr(),
+                null(),
+                &*self.cb,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            (a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0);
+            (a.fmi2EnterInitializationMode)(c);
+            for (vr, x) in params {
+                assert_eq!((a.fmi2SetReal)(c, vr, 1, x), fmi2OK);
+            }
+            assert_eq!((a.fmi2ExitInitializationMode)(c), fmi2OK);
+            c
+        }
+    }
+}
+
+/// Fastest of `reps` timings of `f`, in ns per `per` operations.
+fn best(reps: usize, per: usize, mut f: impl FnMut()) -> f64 {
+    (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_nanos() as f64 / per as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn heap_in_use() -> usize {
+    unsafe { libc::mallinfo2().uordblks }
+}
+
+/// Closed loop plant + controller for `n` steps of 1 ms through the C ABI.
+fn closed_loop(plant: &Bench, ctrl: &Bench, n: usize) {
+    let (pa, ca) = (&plant.f.api, &ctrl.f.api);
+    let meas = ["q[1]", "q[2]", "q[3]", "dq[1]", "dq[2]", "dq[3]"];
+    let (p_out, c_in) = (vrs("SphericalMotor", &meas), vrs(&ctrl.f.id, &meas));
+    let (c_out, p_in) = (
+        vrs(&ctrl.f.id, &["tau[1]", "tau[2]", "tau[3]"]),
+        vrs("SphericalMotor", &["tau[1]", "tau[2]", "tau[3]"]),
+    );
+    let p = plant.instance(&[]);
+    let c = ctrl.instance(&[]);
+    let (mut y, mut u) = ([0.0f64; 6], [0.0f64; 3]);
+    unsafe {
+        for k in 0..n {
+            let t = k as f64 * 1e-3;
+            (pa.fmi2GetReal)(p, p_out.as_ptr(), 6, y.as_mut_ptr());
+            (ca.fmi2SetReal)(c, c_in.as_ptr(), 6, y.as_ptr());
+            (ca.fmi2GetReal)(c, c_out.as_ptr(), 3, u.as_mut_ptr());
+            (pa.fmi2SetReal)(p, p_in.as_ptr(), 3, u.as_ptr());
+            (pa.fmi2DoStep)(p, t, 1e-3, 1);
+            (ca.fmi2DoStep)(c, t, 1e-3, 1);
+        }
+        black_box(y);
+        (pa.fmi2FreeInstance)(p);
+        (ca.fmi2FreeInstance)(c);
+    }
+}
+
+fn main() {
+    let fmus: Vec<dl::Fmu> = dl::ALL.iter().map(|id| dl::Fmu::load(id)).collect();
+    let benches: Vec<Bench> = fmus.iter().map(Bench::new).collect();
+    let mut md = String::new();
+    let mut line = |s: String| {
+        println!("{s}");
+        md.push_str(&s);
+        md.push('\n');
+    };
+    line("| FMU | doStep h = 1 ms [ns] | set inputs + get outputs + doStep [ns] | SetReal all inputs [ns] | GetReal all outputs [ns] | instantiate + initialize + free [ns] | heap per instance [bytes] |".into());
+    line("|---|---|---|---|---|---|---|".into());
+    let steps = 20_000;
+    for b in &benches {
+        let id = b.f.id.as_str();
+        let a = &b.f.api;
+        let inputs = of_causality(id, Causality::Input);
+        let outputs = of_causality(id, Causality::Output);
+        // A moving, well-conditioned state: the plant spinning freely, the controllers
+        // fed a measurement off the reference.
+        let params: Vec<(u32, f64)> = if id == "SphericalMotor" {
+            vrs(id, &["dq0[1]", "dq0[2]", "dq0[3]"])
+                .into_iter()
+                .zip([0.5, -0.3, 0.8])
+                .collect()
+        } else {
+            vec![]
+        };
+        let xin: Vec<f64> = (0..inputs.len()).map(|k| 0.3 + 0.01 * k as f64).collect();
+        let mut xout = vec![0.0f64; outputs.len()];
+        let do_step = best(5, steps, || unsafe {
+            let c = b.instance(&params);
+            (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
+            let t0 = Instant::now();
+            for k in 0..steps {
+                (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
+            }
+            black_box(t0);
+            (a.fmi2FreeInstance)(c);
+        });
+        // Subtract the instance set-up measured alone (below) from the loop above.
+        let lifecycle = best(5, 2000, || unsafe {
+            for _ in 0..2000 {
+                let c = b.instance(&params);
+                (a.fmi2FreeInstance)(c);
+            }
+        });
+        let do_step = do_step - lifecycle / steps as f64;
+        let full_step = best(5, steps, || unsafe {
+            let c = b.instance(&params);
+            for k in 0..steps {
+                (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
+                (a.fmi2GetReal)(c, outputs.as_ptr(), outputs.len(), xout.as_mut_ptr());
+                (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
+            }
+            (a.fmi2FreeInstance)(c);
+        }) - lifecycle / steps as f64;
+        let c = b.instance(&params);
+        let set = best(5, steps, || unsafe {
+            for _ in 0..steps {
+                (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
+            }
+        });
+        let get = best(5, steps, || unsafe {
+            for _ in 0..steps {
+                // A set first, so that the outputs are really recomputed.
+                (a.fmi2SetReal)(c, inputs.as_ptr(), 1, xin.as_ptr());
+                (a.fmi2GetReal)(c, outputs.as_ptr(), outputs.len(), xout.as_mut_ptr());
+            }
+        }) - set / inputs.len() as f64;
+        unsafe { (a.fmi2FreeInstance)(c) };
+        let n = 1000;
+        let before = heap_in_use();
+        let many: Vec<fmi2Component> = (0..n).map(|_| b.instance(&params)).collect();
+        let per_instance = (heap_in_use() - before) / n;
+        many.into_iter()
+            .for_each(|c| unsafe { (a.fmi2FreeInstance)(c) });
+        line(format!("| {id} | {do_step:.0} | {full_step:.0} | {set:.0} | {get:.0} | {lifecycle:.0} | {per_instance} |"));
+    }
+
+    line(String::new());
+    line("| closed loop, 8 s at 1 ms through the C ABI | time [ms] |".into());
+    line("|---|---|".into());
+    for ctrl in &benches[1..] {
+        let ms = best(5, 1, || closed_loop(&benches[0], ctrl, 8000)) / 1e6;
+        line(format!("| SphericalMotor + {} | {ms:.2} |", ctrl.f.id));
+    }
+
+    line(String::new());
+    line("| closed loop SphericalMotor + FuzzySMC: steps | ns per step |".into());
+    line("|---|---|".into());
+    for n in [1000, 2000, 4000, 8000, 16000] {
+        let ns = best(5, n, || closed_loop(&benches[0], &benches[4], n));
+        line(format!("| {n} | {ns:.0} |"));
+    }
+
+    line(String::new());
+    line(
+        "| SphericalMotor instances stepped in turn, 200 steps each | ns per instance-step |"
+            .into(),
+    );
+    line("|---|---|".into());
+    let a = &benches[0].f.api;
+    let dq0 = vrs("SphericalMotor", &["dq0[1]"])[0];
+    for count in [1, 10, 100, 1000] {
+        let cs: Vec<fmi2Component> = (0..count)
+            .map(|k| benches[0].instance(&[(dq0, 0.1 + k as f64 * 1e-3)]))
+            .collect();
+        let mut k = 0usize;
+        let ns = best(3, count * 200, || unsafe {
+            for _ in 0..200 {
+                for &c in &cs {
+                    (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
+                }
+                k += 1;
+            }
+        });
+        cs.into_iter()
+            .for_each(|c| unsafe { (a.fmi2FreeInstance)(c) });
+        line(format!("| {count} | {ns:.0} |"));
+    }
+    let mut out = String::new();
+    writeln!(
+        out,
+        "Measured by `cargo bench` (benches/fmu_abi.rs) on {} core(s).\n",
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    )
+    .unwrap();
+    out.push_str(&md);
+    std::fs::write(
+        dl::fmu_dir().parent().unwrap().join("bench-results.md"),
+        out,
+    )
+    .unwrap();
+}
