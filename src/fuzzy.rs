@@ -222,16 +222,20 @@ impl Mamdani {
         let (num, den) = if span <= SCAN {
             // Aggregate set by set over each set's own stretch of the grid (a point lies in
             // the support of at most two neighbouring sets), then sum.
+            let mut us = [0.0f64; SCAN];
+            for (p, u) in (first..=last).zip(us.iter_mut()) {
+                *u = grid(p);
+            }
             let mut agg = [0.0f64; SCAN];
             for s in active {
                 let from = (((s.a - umin) / du).ceil().max(first as f64)) as usize;
                 let to = ((((s.c - umin) / du).floor()) as usize).min(last);
                 for p in from..=to {
                     let x = &mut agg[p - first];
-                    *x = x.max(s.at(grid(p)));
+                    *x = x.max(s.at(us[p - first]));
                 }
             }
-            centroid_sums(first, last, grid, |p| agg[p - first])
+            centroid_sums(first, last, |p| us[p - first], |p| agg[p - first])
         } else {
             centroid_sums(first, last, grid, |p| {
                 active.iter().fold(0.0f64, |mu, s| mu.max(s.at(grid(p))))
