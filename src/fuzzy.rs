@@ -126,6 +126,26 @@ pub struct Mamdani {
     pub x2: Variable,
     pub output: Variable,
     pub rules: Vec<Vec<usize>>,
+    /// Output grid points for one resolution, made ahead so that evaluations need not
+    /// compute them (see `with_grid`).
+    pub grid: Grid,
+}
+
+/// The output grid of `points` points over [min, max], precomputed.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Grid {
+    pub min: f64,
+    pub max: f64,
+    pub values: Vec<f64>,
+}
+
+/// Grid point p of n over [umin, umax], as ((m - p) umin + p umax) / m with m = n - 1:
+/// a symmetric universe gives an exactly symmetric grid.
+#[inline]
+fn grid_point(umin: f64, umax: f64, m: f64, inv_m: f64, p: usize) -> f64 {
+    // (u32 -> f64 converts in one instruction, usize -> f64 does not.)
+    let p = f64::from(p as u32);
+    (umin * (m - p) + umax * p) * inv_m
 }
 
 /// Non-zero memberships of `x` in the sets of `v`: (set index, degree), at most MAX_SETS.
@@ -142,6 +162,23 @@ fn fuzzify(v: &Variable, x: f64, out: &mut [(usize, f64); MAX_SETS]) -> usize {
 }
 
 impl Mamdani {
+    /// Precomputes the output grid for `resolution` points (evaluations at other
+    /// resolutions compute theirs as they go).
+    pub fn with_grid(mut self, resolution: usize) -> Mamdani {
+        let n = resolution.max(2);
+        let m = (n - 1) as f64;
+        let (umin, umax) = (self.output.min, self.output.max);
+        let values = (0..n)
+            .map(|p| grid_point(umin, umax, m, 1.0 / m, p))
+            .collect();
+        self.grid = Grid {
+            min: umin,
+            max: umax,
+            values,
+        };
+        self
+    }
+
     /// Checks the shape: set counts within MAX_SETS, a complete table of valid outputs.
     pub fn validate(&self) -> Result<(), String> {
         for v in [&self.x1, &self.x2, &self.output] {
@@ -210,21 +247,25 @@ impl Mamdani {
         let du = (umax - umin) * inv_m;
         let first = (((lo - umin) / du).floor().max(0.0)) as usize;
         let last = ((((hi - umin) / du).ceil()) as usize).min(n - 1);
-        // Grid point p as ((m - p) umin + p umax) / m, so that a symmetric universe gives an
-        // exactly symmetric grid; the sum runs in pairs from both ends, so that a symmetric
-        // aggregate gives exactly 0 (F(0, 0) = 0).
-        // (u32 -> f64 converts in one instruction, usize -> f64 does not.)
+        let cached = self.grid.values.len() == n && self.grid.min == umin && self.grid.max == umax;
         let grid = |p: usize| {
-            let p = f64::from(p as u32);
-            (umin * (m - p) + umax * p) * inv_m
+            if cached {
+                self.grid.values[p]
+            } else {
+                grid_point(umin, umax, m, inv_m, p)
+            }
         };
         let span = last + 1 - first;
         let (num, den) = if span <= SCAN {
             // Aggregate set by set over each set's own stretch of the grid (a point lies in
             // the support of at most two neighbouring sets), then sum.
             let mut us = [0.0f64; SCAN];
-            for (p, u) in (first..=last).zip(us.iter_mut()) {
-                *u = grid(p);
+            if cached {
+                us[..span].copy_from_slice(&self.grid.values[first..=last]);
+            } else {
+                for (p, u) in (first..=last).zip(us.iter_mut()) {
+                    *u = grid(p);
+                }
             }
             let mut agg = [0.0f64; SCAN];
             for s in active {
@@ -295,7 +336,9 @@ pub fn pd_like() -> Mamdani {
             sets: out_sets,
         },
         rules,
+        grid: Grid::default(),
     }
+    .with_grid(101)
 }
 
 #[cfg(test)]
