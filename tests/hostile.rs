@@ -758,8 +758,9 @@ fn deserialize_refuses_truncated_flipped_foreign_and_random_buffers() {
             failure_persistence: None,
             ..ProptestConfig::default()
         };
-        let mut runner = proptest::test_runner::TestRunner::new(config);
-        runner
+        // A runner per property: a runner counts its cases across runs.
+        let runner = || proptest::test_runner::TestRunner::new(config.clone());
+        runner()
             .run(&(0..len), |cut| {
                 prop_assert!(
                     deserialize_is_refused(&f, &good[..cut]),
@@ -768,7 +769,7 @@ fn deserialize_refuses_truncated_flipped_foreign_and_random_buffers() {
                 Ok(())
             })
             .unwrap();
-        runner
+        runner()
             .run(&proptest::collection::vec(0..len * 8, 1..4), |bits| {
                 let mut b = good.clone();
                 for bit in &bits {
@@ -783,14 +784,14 @@ fn deserialize_refuses_truncated_flipped_foreign_and_random_buffers() {
                 Ok(())
             })
             .unwrap();
-        runner
+        runner()
             .run(&proptest::collection::vec(any::<u8>(), 0..2 * len), |b| {
                 prop_assert!(deserialize_is_refused(&f, &b), "{id}: random buffer");
                 Ok(())
             })
             .unwrap();
         // Random bytes behind a valid header.
-        runner
+        runner()
             .run(&proptest::collection::vec(any::<u8>(), 0..len), |tail| {
                 let mut b = good[..good.len().min(40)].to_vec();
                 b.extend(tail);
