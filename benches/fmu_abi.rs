@@ -26,17 +26,7 @@ unsafe extern "C" fn quiet(
 }
 
 fn callbacks() -> fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
-    type Variadic =
-        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    fmi2CallbackFunctions {
-        // SAFETY: the FMUs pass no variadic arguments.
-        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(quiet as Fixed) }),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    }
+    dl::callbacks_with(quiet, null_mut())
 }
 
 fn info(id: &str) -> &'static ModelInfo {

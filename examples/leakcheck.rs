@@ -24,22 +24,18 @@ unsafe extern "C" fn count(
     MESSAGES.fetch_add(1, Ordering::Relaxed);
 }
 
+unsafe fn initialize(a: &dl::Api, c: fmi2Component) {
+    assert_eq!((a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+    assert_eq!((a.fmi2EnterInitializationMode)(c), fmi2OK);
+    assert_eq!((a.fmi2ExitInitializationMode)(c), fmi2OK);
+}
+
 fn main() {
     let cycles: usize = std::env::args()
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(10_000);
-    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
-    type Variadic =
-        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    let cb = fmi2CallbackFunctions {
-        // SAFETY: the FMUs pass no variadic arguments (their messages are preformatted).
-        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(count as Fixed) }),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
+    let cb = dl::callbacks_with(count, null_mut());
     let name = CString::new("leakcheck").unwrap();
     for id in dl::ALL {
         let f = dl::Fmu::load(id);
@@ -59,9 +55,7 @@ fn main() {
                 );
                 assert!(!c.is_null());
                 if k % 10 == 0 {
-                    (a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0);
-                    (a.fmi2EnterInitializationMode)(c);
-                    (a.fmi2ExitInitializationMode)(c);
+                    initialize(a, c);
                     (a.fmi2DoStep)(c, 0.0, 1e-3, 0);
                     let mut x = [0.0; 3];
                     (a.fmi2GetReal)(c, [0u32, 1, 2].as_ptr(), 3, x.as_mut_ptr());
@@ -80,9 +74,7 @@ fn main() {
                 0,
                 0,
             );
-            (a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0);
-            (a.fmi2EnterInitializationMode)(c);
-            (a.fmi2ExitInitializationMode)(c);
+            initialize(a, c);
             for k in 0..200 {
                 let mut s: fmi2FMUstate = null_mut();
                 assert_eq!((a.fmi2GetFMUstate)(c, &mut s), fmi2OK);

@@ -138,6 +138,26 @@ impl Drop for Fmu {
     }
 }
 
+/// A logger without the variadic tail. The FMUs pass every message preformatted and
+/// no variadic arguments, so on the C ABI such a function is called exactly as declared.
+pub type FixedLogger =
+    unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
+
+/// Callbacks with `logger` and `env`, and no memory functions (the FMUs declare
+/// canNotUseMemoryManagementFunctions).
+pub fn callbacks_with(logger: FixedLogger, env: *mut c_void) -> fmi2CallbackFunctions {
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+    fmi2CallbackFunctions {
+        // SAFETY: see FixedLogger.
+        logger: Some(unsafe { std::mem::transmute::<FixedLogger, Variadic>(logger) }),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: env,
+    }
+}
+
 pub const ALL: [&str; 5] = [
     "SphericalMotor",
     "SMC",

@@ -40,28 +40,7 @@ unsafe extern "C" fn record(
 }
 
 pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
-    let logger: Fixed = record;
-    fmi2CallbackFunctions {
-        // SAFETY: see `record`; the FMU never passes variadic arguments.
-        logger: Some(unsafe {
-            std::mem::transmute::<
-                Fixed,
-                unsafe extern "C" fn(
-                    *mut c_void,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    ...
-                ),
-            >(logger)
-        }),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: log as *const Log as *mut c_void,
-    }
+    dl::callbacks_with(record, log as *const Log as *mut c_void)
 }
 
 /// One instance with its own log. The log and callbacks are boxed so their addresses stay put.
