@@ -220,7 +220,18 @@ impl Instance {
 
     /// Every call starts here: the call-sequence check of the standard's state machine.
     pub fn begin(&mut self, func: &str, allowed: &[Phase]) -> Check {
-        self.trace(|| format!("{func} called in state {}", self.phase.name()));
+        self.begin_with(func, allowed, String::new)
+    }
+
+    /// `begin`, with the call's arguments for the logCalls trace (formatted only when
+    /// that category is on).
+    pub fn begin_with(
+        &mut self,
+        func: &str,
+        allowed: &[Phase],
+        args: impl FnOnce() -> String,
+    ) -> Check {
+        self.trace(|| format!("{func}({}) in state {}", args(), self.phase.name()));
         if allowed.contains(&self.phase) {
             Ok(())
         } else if self.phase == Phase::Fatal {
@@ -286,7 +297,9 @@ impl Instance {
         stop: Option<f64>,
     ) -> Status {
         const F: &str = "fmi2SetupExperiment";
-        if let Err(s) = self.begin(F, allowed::SETUP) {
+        let args =
+            || format!("tolerance = {tolerance:?}, startTime = {start}, stopTime = {stop:?}");
+        if let Err(s) = self.begin_with(F, allowed::SETUP, args) {
             return s;
         }
         if !start.is_finite() {
@@ -411,7 +424,7 @@ impl Instance {
         vrs: &[u32],
         mut put: impl FnMut(usize, f64),
     ) -> Status {
-        if let Err(s) = self.begin(func, allowed::GET) {
+        if let Err(s) = self.begin_with(func, allowed::GET, || format!("vr = {vrs:?}")) {
             return s;
         }
         for &vr in vrs {
@@ -501,7 +514,13 @@ impl Instance {
         vrs: &[u32],
         value: impl Fn(usize) -> Result<f64, String>,
     ) -> Status {
-        if let Err(s) = self.begin(func, allowed::SET) {
+        let args = || {
+            let values: Vec<String> = (0..vrs.len())
+                .map(|i| value(i).map_or_else(|e| e, |x| x.to_string()))
+                .collect();
+            format!("vr = {vrs:?}, value = [{}]", values.join(", "))
+        };
+        if let Err(s) = self.begin_with(func, allowed::SET, args) {
             return s;
         }
         for (i, &vr) in vrs.iter().enumerate() {
@@ -556,7 +575,8 @@ impl Instance {
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         const F: &str = "fmi2DoStep";
-        if let Err(s) = self.begin(F, allowed::DO_STEP) {
+        let args = || format!("currentCommunicationPoint = {t}, communicationStepSize = {h}");
+        if let Err(s) = self.begin_with(F, allowed::DO_STEP, args) {
             return s;
         }
         if !(h.is_finite() && h > 0.0) {
