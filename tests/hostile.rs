@@ -880,3 +880,44 @@ fn eight_threads_give_the_single_threaded_results() {
     }
     report("threads", before);
 }
+
+#[test]
+fn each_library_instantiates_only_its_own_model() {
+    // One shared library serves every model, but inside <Model>.fmu (named <Model>.so)
+    // it accepts only that model's GUID.
+    let before = cases();
+    let fmus: Vec<Fmu> = dl::ALL.iter().map(|id| Fmu::load(id)).collect();
+    for f in &fmus {
+        for other in &fmus {
+            let log: Box<Log> = Box::default();
+            let cb = callbacks(&log);
+            let guid = CString::new(other.guid.as_str()).unwrap();
+            let c = unsafe {
+                (f.api.fmi2Instantiate)(
+                    c"x".as_ptr(),
+                    fmi2CoSimulation,
+                    guid.as_ptr(),
+                    null(),
+                    &cb,
+                    0,
+                    0,
+                )
+            };
+            let messages: Vec<String> = log.borrow().iter().map(|m| m.text.clone()).collect();
+            if f.id == other.id {
+                check(!c.is_null() && messages.is_empty(), || {
+                    format!("{} refused its own GUID: {messages:?}", f.id)
+                });
+                unsafe { (f.api.fmi2FreeInstance)(c) };
+            } else {
+                let named = messages.len() == 1
+                    && messages[0].contains("does not match")
+                    && messages[0].contains(&f.guid);
+                check(c.is_null() && named, || {
+                    format!("{} accepted {}'s GUID: {messages:?}", f.id, other.id)
+                });
+            }
+        }
+    }
+    report("GUIDs", before);
+}
