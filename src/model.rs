@@ -180,6 +180,8 @@ pub trait DynModel {
     fn save(&self, out: &mut Vec<f64>);
     fn restore(&mut self, data: &[f64]) -> Result<(), String>;
     fn clone_box(&self) -> Box<dyn DynModel>;
+    /// A fresh model of the same kind, in its start state.
+    fn fresh(&self) -> Box<dyn DynModel>;
 }
 
 impl<M: Model> DynModel for M {
@@ -206,5 +208,8 @@ impl<M: Model> DynModel for M {
     }
     fn clone_box(&self) -> Box<dyn DynModel> {
         Box::new(self.clone())
+    }
+    fn fresh(&self) -> Box<dyn DynModel> {
+        Box::new(M::new())
     }
 }

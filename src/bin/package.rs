@@ -145,7 +145,7 @@ fn main() -> Res<()> {
         .ok_or("no target directory")?;
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(&out_dir)?;
-    for entry in models::all() {
+    for entry in &models::MODELS {
         let info = (entry.info)();
         let path = package(info, &(entry.equations)(), &lib, &out_dir)?;
         println!("{}", path.display());

@@ -361,18 +361,13 @@ impl Instance {
             return s;
         }
         self.vars = Vars::new(self.info);
-        self.model = self.model_new();
+        self.model = self.model.fresh();
         self.phase = Phase::Instantiated;
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
         self.dirty = true;
         Status::Ok
-    }
-
-    fn model_new(&self) -> Box<dyn DynModel> {
-        let entry = crate::models::by_identifier(self.info.identifier).expect("registered model");
-        (entry.create)()
     }
 
     // ---- variable access -------------------------------------------------------------
@@ -715,7 +710,7 @@ impl Instance {
     pub fn deserialize(&mut self, bytes: &[u8]) -> Check<Snapshot> {
         const F: &str = "fmi2DeSerializeFMUstate";
         self.begin(F, allowed::ANY_BUT_FATAL)?;
-        let mut model = self.model_new();
+        let mut model = self.model.fresh();
         match state::deserialize(self.info, bytes, &mut model) {
             Ok(s) => Ok(s),
             Err(e) => Err(self.error(F, &format!("the serialized FMU state is invalid: {e}"))),

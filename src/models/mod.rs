@@ -21,7 +21,7 @@ fn create<M: Model>() -> Box<dyn DynModel> {
     Box::new(M::new())
 }
 
-fn entry<M: Model>() -> ModelEntry {
+const fn entry<M: Model>() -> ModelEntry {
     ModelEntry {
         info: M::info,
         create: create::<M>,
@@ -30,22 +30,20 @@ fn entry<M: Model>() -> ModelEntry {
 }
 
 /// Every model, in packaging order.
-pub fn all() -> Vec<ModelEntry> {
-    vec![
-        entry::<spherical_motor::SphericalMotor>(),
-        entry::<smc::Smc>(),
-        entry::<saturation_smc::SaturationSmc>(),
-        entry::<pd_parallel_smc::PdParallelSmc>(),
-        entry::<fuzzy_smc::FuzzySmc>(),
-    ]
-}
+pub static MODELS: [ModelEntry; 5] = [
+    entry::<spherical_motor::SphericalMotor>(),
+    entry::<smc::Smc>(),
+    entry::<saturation_smc::SaturationSmc>(),
+    entry::<pd_parallel_smc::PdParallelSmc>(),
+    entry::<fuzzy_smc::FuzzySmc>(),
+];
 
 /// The model whose GUID is `guid`.
-pub fn by_guid(guid: &str) -> Option<ModelEntry> {
-    all().into_iter().find(|e| (e.info)().guid == guid)
+pub fn by_guid(guid: &str) -> Option<&'static ModelEntry> {
+    MODELS.iter().find(|e| (e.info)().guid == guid)
 }
 
 /// The model whose modelIdentifier is `id`.
-pub fn by_identifier(id: &str) -> Option<ModelEntry> {
-    all().into_iter().find(|e| (e.info)().identifier == id)
+pub fn by_identifier(id: &str) -> Option<&'static ModelEntry> {
+    MODELS.iter().find(|e| (e.info)().identifier == id)
 }
