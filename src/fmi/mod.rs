@@ -3,3 +3,4 @@
 pub mod ffi;
 pub mod instance;
 pub mod state;
+pub mod types;
