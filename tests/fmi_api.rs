@@ -476,6 +476,14 @@ fn corrupt_serialized_states_are_refused() {
     other[id_at] = b'X';
     other.extend_from_slice(&crc32fast::hash(&other).to_le_bytes());
     cases.push((other, "saved by model"));
+    // Well-formed (valid checksum) but with a value the FMU refuses: Ia = -1, Ic = 0.
+    for (vr, x) in [(sm::IA, -1.0), (sm::IC, 0.0)] {
+        let mut b = good[..good.len() - 4].to_vec();
+        let values_at = b.len() - 4 - 8 * 6 - 8 * sm::INFO.variables.len();
+        b[values_at + 8 * vr..values_at + 8 * vr + 8].copy_from_slice(&f64::to_le_bytes(x));
+        b.extend_from_slice(&crc32fast::hash(&b).to_le_bytes());
+        cases.push((b, "invalid value"));
+    }
     for (bytes, expect) in cases {
         let g = Fmu::initialized(guid(), None, &[]);
         let (st, out) = g.deserialize(&bytes);

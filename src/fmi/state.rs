@@ -7,7 +7,7 @@
 //! u32 CRC-32 of everything before it. Nothing is a raw struct copy or a pointer.
 
 use super::instance::Phase;
-use crate::model::{DynModel, ModelInfo, VarType, Vars};
+use crate::model::{Causality, DynModel, ModelInfo, VarType, Vars};
 
 pub const MAGIC: &[u8; 8] = b"SMCFMUST";
 pub const FORMAT_VERSION: u16 = 1;
@@ -168,7 +168,11 @@ pub fn deserialize(
             VarType::Boolean => *x == 0.0 || *x == 1.0,
             VarType::String => false,
         };
-        if !ok {
+        // The same rules as fmi2SetReal & co.: a well-formed buffer cannot smuggle in a
+        // value the FMU would refuse.
+        let in_range = v.min.is_none_or(|m| *x >= m) && v.max.is_none_or(|m| *x <= m);
+        let settable = matches!(v.causality, Causality::Parameter | Causality::Input);
+        if !ok || !in_range || (settable && model.check(v.vr, *x).is_err()) {
             return Err(format!("'{}' has the invalid value {x}", v.name));
         }
     }
