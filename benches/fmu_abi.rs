@@ -10,10 +10,10 @@ mod dl;
 
 use smc_fmu::fmi::ffi::*;
 use smc_fmu::model::{Causality, ModelInfo};
-use std::ffi::{c_void, CString};
+use std::ffi::c_void;
 use std::fmt::Write as _;
 use std::hint::black_box;
-use std::ptr::{null, null_mut};
+use std::ptr::null_mut;
 use std::time::Instant;
 
 unsafe extern "C" fn quiet(
@@ -52,8 +52,6 @@ fn of_causality(id: &str, c: Causality) -> Vec<u32> {
 struct Bench<'a> {
     f: &'a dl::Fmu,
     cb: Box<fmi2CallbackFunctions>,
-    name: CString,
-    guid: CString,
 }
 
 impl<'a> Bench<'a> {
@@ -61,23 +59,13 @@ impl<'a> Bench<'a> {
         Bench {
             f,
             cb: Box::new(callbacks()),
-            name: CString::new("bench").unwrap(),
-            guid: CString::new(f.guid.as_str()).unwrap(),
         }
     }
     /// Instantiated and initialized, with `params` set in initialization mode.
     fn instance(&self, params: &[(u32, f64)]) -> fmi2Component {
         let a = &self.f.api;
         unsafe {
-            let c = (a.fmi2Instantiate)(
-                self.name.as_ptr(),
-                fmi2CoSimulation,
-                self.guid.as_ptr(),
-                null(),
-                &*self.cb,
-                0,
-                0,
-            );
+            let c = self.f.instantiate(&*self.cb);
             assert!(!c.is_null());
             (a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0);
             (a.fmi2EnterInitializationMode)(c);

@@ -8,8 +8,8 @@
 mod dl;
 
 use smc_fmu::fmi::ffi::*;
-use std::ffi::{c_char, c_void, CString};
-use std::ptr::{null, null_mut};
+use std::ffi::{c_char, c_void};
+use std::ptr::null_mut;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 static MESSAGES: AtomicUsize = AtomicUsize::new(0);
@@ -36,23 +36,13 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(10_000);
     let cb = dl::callbacks_with(count, null_mut());
-    let name = CString::new("leakcheck").unwrap();
     for id in dl::ALL {
         let f = dl::Fmu::load(id);
         let a = &f.api;
-        let guid = CString::new(f.guid.as_str()).unwrap();
         unsafe {
             // Instantiate / free, with some work in between every tenth time.
             for k in 0..cycles {
-                let c = (a.fmi2Instantiate)(
-                    name.as_ptr(),
-                    fmi2CoSimulation,
-                    guid.as_ptr(),
-                    null(),
-                    &cb,
-                    0,
-                    0,
-                );
+                let c = f.instantiate(&cb);
                 assert!(!c.is_null());
                 if k % 10 == 0 {
                     initialize(a, c);
@@ -65,15 +55,7 @@ fn main() {
                 (a.fmi2FreeInstance)(c);
             }
             // Every state function, on good and bad input.
-            let c = (a.fmi2Instantiate)(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                null(),
-                &cb,
-                0,
-                0,
-            );
+            let c = f.instantiate(&cb);
             initialize(a, c);
             for k in 0..200 {
                 let mut s: fmi2FMUstate = null_mut();

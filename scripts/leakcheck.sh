@@ -9,7 +9,7 @@ if ! command -v valgrind >/dev/null; then
   $sudo apt-get update -qq && $sudo apt-get install -y -qq valgrind
 fi
 cargo build --release --example leakcheck
-valgrind --quiet --suppressions=scripts/valgrind.supp --leak-check=full --show-leak-kinds=definite,indirect,possible \
+valgrind --quiet --leak-check=full --show-leak-kinds=definite,indirect,possible \
   --errors-for-leak-kinds=definite,indirect,possible --error-exitcode=1 \
   target/release/examples/leakcheck "${1:-10000}"
 echo "valgrind memcheck: no leaks, no invalid reads or writes"

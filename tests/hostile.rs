@@ -82,19 +82,7 @@ impl<'a> Inst<'a> {
     fn new(f: &'a Fmu) -> Inst<'a> {
         let log: Box<Log> = Box::default();
         let cb = Box::new(callbacks(&log));
-        let name = CString::new("hostile").unwrap();
-        let guid = CString::new(f.guid.as_str()).unwrap();
-        let c = unsafe {
-            (f.api.fmi2Instantiate)(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                null(),
-                &*cb,
-                0,
-                0,
-            )
-        };
+        let c = unsafe { f.instantiate(&*cb) };
         assert!(!c.is_null());
         Inst { f, c, log, _cb: cb }
     }

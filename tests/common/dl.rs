@@ -3,8 +3,8 @@
 #![allow(dead_code, non_snake_case)]
 
 use smc_fmu::fmi::ffi::{
-    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
-    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2FMUstate,
+    fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
 };
 use std::ffi::{c_void, CString};
 use std::io::Read;
@@ -77,6 +77,7 @@ pub struct Fmu {
     pub id: String,
     pub guid: String,
     pub api: Api,
+    guid_c: CString,
     dir: PathBuf,
 }
 
@@ -110,24 +111,37 @@ fn attribute(xml: &str, name: &str) -> String {
 
 impl Fmu {
     pub fn load(id: &str) -> Fmu {
-        let dir = std::env::temp_dir().join(format!(
-            "smc-fmu-{}-{}-{:?}",
-            id,
-            std::process::id(),
-            std::thread::current().id()
-        ));
+        static LOADS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = LOADS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("smc-fmu-{id}-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let xml = extract(&fmu_dir().join(format!("{id}.fmu")), &dir);
         let so = dir.join(format!("binaries/linux64/{id}.so"));
         let path = CString::new(so.to_str().unwrap()).unwrap();
         let handle = unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
         assert!(!handle.is_null(), "dlopen {}", so.display());
+        let guid = attribute(&xml, "guid");
+        let guid_c = CString::new(guid.as_str()).unwrap();
         Fmu {
             id: id.into(),
-            guid: attribute(&xml, "guid"),
+            guid,
             api: unsafe { Api::resolve(handle) },
+            guid_c,
             dir,
         }
+    }
+
+    /// fmi2Instantiate for Co-Simulation with this FMU's GUID (NULL if refused).
+    pub unsafe fn instantiate(&self, callbacks: *const fmi2CallbackFunctions) -> fmi2Component {
+        (self.api.fmi2Instantiate)(
+            c"instance".as_ptr(),
+            fmi2CoSimulation,
+            self.guid_c.as_ptr(),
+            std::ptr::null(),
+            callbacks,
+            0,
+            0,
+        )
     }
 }
 
