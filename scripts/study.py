@@ -75,24 +75,33 @@ def write_metrics(table):
     return md
 
 
-def plot_tracking(runs):
+def plot_per_axis(runs, key, unit, title, filename, lw, reference=None, ylim=None):
+    """One panel per axis (rows) and scenario (columns), a line per controller."""
     fig, ax = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
     for j, s in enumerate(cosim.SCENARIOS):
         for i in range(3):
             a = ax[i, j]
             for c in cosim.CONTROLLERS:
                 r = runs[c, s]
-                a.plot(r["time"], r["q"][:, i], color=COLORS[c], label=c, lw=1)
-            a.plot(r["time"], r["q_ref"][:, i], "k--", lw=0.8, label="reference")
-            a.set_ylabel(f"{AXES[i]} [rad]")
+                a.plot(r["time"], r[key][:, i], color=COLORS[c], lw=lw, label=c)
+            if reference:
+                a.plot(r["time"], r[reference][:, i], "k--", lw=0.8, label="reference")
+            a.set_ylabel(f"{unit.format(axis=AXES[i])}")
+            if ylim:
+                a.set_ylim(*ylim)
             if i == 0:
-                a.set_title(f"{s}")
+                a.set_title(s)
         ax[2, j].set_xlabel("time [s]")
     ax[0, 0].legend(fontsize=8)
-    fig.suptitle("Tracking of a +1 rad step on every axis")
+    fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(RESULTS / "tracking.png", dpi=100)
+    fig.savefig(RESULTS / filename, dpi=100)
     plt.close(fig)
+
+
+def plot_tracking(runs):
+    plot_per_axis(runs, "q", "{axis} [rad]", "Tracking of a +1 rad step on every axis", "tracking.png",
+                  lw=1, reference="q_ref")
 
 
 def plot_torques(runs, scenario, window=(4.0, 4.1)):
@@ -115,22 +124,8 @@ def plot_torques(runs, scenario, window=(4.0, 4.1)):
 
 
 def plot_surface(runs):
-    fig, ax = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
-    for j, s in enumerate(cosim.SCENARIOS):
-        for i in range(3):
-            for c in cosim.CONTROLLERS:
-                r = runs[c, s]
-                ax[i, j].plot(r["time"], r["S"][:, i], color=COLORS[c], lw=0.6, label=c)
-            ax[i, j].set_ylabel(f"S {AXES[i]} [rad/s]")
-            ax[i, j].set_ylim(-1.0, 0.5)
-            if i == 0:
-                ax[i, j].set_title(s)
-        ax[2, j].set_xlabel("time [s]")
-    ax[0, 0].legend(fontsize=8)
-    fig.suptitle("Sliding surface S = de + lambda e")
-    fig.tight_layout()
-    fig.savefig(RESULTS / "sliding_surface.png", dpi=100)
-    plt.close(fig)
+    plot_per_axis(runs, "S", "S {axis} [rad/s]", "Sliding surface S = de + lambda e", "sliding_surface.png",
+                  lw=0.6, ylim=(-1.0, 0.5))
 
 
 def plot_bars(table):
