@@ -26,6 +26,11 @@ pub fn normal(seed: u64, k: u64, axis: u64) -> f64 {
     (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
 }
 
+/// The largest t / T at which hold boundaries are still resolved: below 2^40 the spacing
+/// of doubles is under 2.5e-4 T, so every hold interval has a length and boundaries
+/// computed as k T are in order.
+pub const MAX_INTERVALS: f64 = (1u64 << 40) as f64;
+
 /// The disturbance process of one plant instance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disturbance {
@@ -40,15 +45,27 @@ impl Disturbance {
     }
 
     /// Index k of the hold interval [kT, (k+1)T) that contains `t`. Times within a relative
-    /// 1e-9 of a boundary count as on it, so that t = 0.3 reached as 0.1 + 0.2 is in k = 30.
+    /// 1e-9 of a boundary (at most 1e-3 T) count as on it, so that t = 0.3 reached as
+    /// 0.1 + 0.2 is in k = 30.
     pub fn interval(&self, t: f64) -> u64 {
         let x = t / self.hold;
         let k = x.round();
-        if (x - k).abs() <= 1e-9 * k.max(1.0) {
+        if (x - k).abs() <= (1e-9 * k.max(1.0)).min(1e-3) {
             k.max(0.0) as u64
         } else {
             x.floor().max(0.0) as u64
         }
+    }
+
+    /// Why hold intervals cannot be told apart up to time `t`, if they cannot.
+    pub fn unresolved(&self, t: f64) -> Option<String> {
+        let x = t.abs() / self.hold;
+        (!self.is_off() && (x.is_nan() || x >= MAX_INTERVALS)).then(|| {
+            format!(
+                "t / disturbance_hold = {t} / {} = {x:e} exceeds 2^40 = {MAX_INTERVALS:e}: the hold boundaries are no longer resolved in double precision (use a longer disturbance_hold, an earlier start time, or disturbance_std = 0)",
+                self.hold
+            )
+        })
     }
 
     /// Start time of hold interval k.

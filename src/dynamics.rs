@@ -14,21 +14,30 @@ pub struct Inertia {
     pub ic: f64,
 }
 
-/// The Euler angle beta is too close to 0 or pi: H is singular there.
+/// The Euler angle beta is too close to 0 or pi (`from` None), or crosses a multiple of pi
+/// within an integration step from beta = `from` (sin beta changes sign): H is singular.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Singular {
     pub beta: f64,
+    pub from: Option<f64>,
 }
 
 impl std::fmt::Display for Singular {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "the Euler angles are singular: |sin(beta)| = {:e} < {:e} at beta = {} rad",
-            self.beta.sin().abs(),
-            SINGULARITY_THRESHOLD,
-            self.beta
-        )
+        match self.from {
+            None => write!(
+                f,
+                "the Euler angles are singular: |sin(beta)| = {:e} < {:e} at beta = {} rad",
+                self.beta.sin().abs(),
+                SINGULARITY_THRESHOLD,
+                self.beta
+            ),
+            Some(b0) => write!(
+                f,
+                "the Euler angles are singular: beta crosses a multiple of pi (sin(beta) changes sign) between {b0} and {} rad",
+                self.beta
+            ),
+        }
     }
 }
 
@@ -117,7 +126,7 @@ pub fn acceleration_sc(
     tau: &Vector3<f64>,
 ) -> Result<Vector3<f64>, Singular> {
     if s.abs() < SINGULARITY_THRESHOLD {
-        return Err(Singular { beta });
+        return Err(Singular { beta, from: None });
     }
     let r = tau - velocity_terms_sc(m, s, c, dq);
     // H = [[h11, 0, h13], [0, Ia, 0], [h13, 0, Ic]]: the alpha-gamma block is 2x2.

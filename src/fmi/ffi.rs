@@ -10,7 +10,9 @@
     clippy::missing_safety_doc
 )]
 
+use super::handles::Registry;
 use super::instance::{allowed, Instance, Status, StatusValue};
+use super::platform;
 use super::state::Snapshot;
 use crate::models;
 use libc::{c_char, c_void, size_t};
@@ -20,18 +22,26 @@ use std::sync::OnceLock;
 
 pub use super::types::*;
 
-/// Marks a live component; cleared on free so that a stale pointer is refused.
-const COMPONENT_MAGIC: u64 = 0x534D_4346_4D55_0001;
-const STATE_MAGIC: u64 = 0x534D_4346_4D55_5354;
-
+/// What an fmi2Component handle stands for: one instance and what its logger needs.
 struct Component {
-    magic: u64,
     instance: Instance,
 }
 
+/// What an fmi2FMUstate handle stands for.
 struct StateBox {
-    magic: u64,
     snapshot: Snapshot,
+}
+
+/// Live instances and FMU states of this library (see `handles`).
+static INSTANCES: Registry<Component, { 1 << 14 }> = Registry::new();
+static STATES: Registry<StateBox, { 1 << 16 }> = Registry::new();
+
+fn handle_of(c: *mut c_void) -> u64 {
+    c as usize as u64
+}
+
+fn as_handle(h: u64) -> *mut c_void {
+    h as usize as *mut c_void
 }
 
 fn code(s: Status) -> fmi2Status {
@@ -71,19 +81,7 @@ fn packaged_identifier() -> Option<&'static str> {
     // dlclosed, and a cached String would then be lost memory.
     static ID: OnceLock<Option<&'static str>> = OnceLock::new();
     *ID.get_or_init(|| {
-        let mut info: libc::Dl_info = unsafe { std::mem::zeroed() };
-        let addr = fmi2GetVersion as *const c_void;
-        // SAFETY: dladdr only reads the loader's tables for an address inside this library.
-        if unsafe { libc::dladdr(addr, &mut info) } == 0 || info.dli_fname.is_null() {
-            return None;
-        }
-        let path = unsafe { CStr::from_ptr(info.dli_fname) }
-            .to_string_lossy()
-            .into_owned();
-        let stem = std::path::Path::new(&path)
-            .file_stem()?
-            .to_string_lossy()
-            .into_owned();
+        let stem = platform::library_stem()?;
         models::by_identifier(&stem).map(|e| (e.info)().identifier)
     })
 }
@@ -103,12 +101,10 @@ unsafe fn with_instance(
     func: &str,
     f: impl FnOnce(&mut Instance) -> Status,
 ) -> fmi2Status {
-    let Some(comp) = (c as *mut Component).as_mut() else {
+    // A handle that is not live (NULL, freed, of another library) has no logger to tell.
+    let Some(comp) = INSTANCES.get(handle_of(c)) else {
         return fmi2Error;
     };
-    if comp.magic != COMPONENT_MAGIC {
-        return fmi2Error;
-    }
     match catch_unwind(AssertUnwindSafe(|| f(&mut comp.instance))) {
         Ok(s) => code(s),
         Err(p) => {
@@ -271,25 +267,29 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 (entry.info)().identifier
             ),
         );
-        Box::into_raw(Box::new(Component {
-            magic: COMPONENT_MAGIC,
-            instance,
-        })) as fmi2Component
+        match INSTANCES.insert(Box::new(Component { instance }), 0) {
+            Ok(h) => as_handle(h),
+            Err(_) => refuse(format!(
+                "{} instances of this FMU are alive, the most it can hold at once",
+                INSTANCES.capacity()
+            )),
+        }
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let Some(comp) = (c as *mut Component).as_mut() else {
+    // Not live (NULL, already freed, of another library): nothing to free.
+    let Some(boxed) = INSTANCES.remove(handle_of(c)) else {
         return;
     };
-    if comp.magic != COMPONENT_MAGIC {
-        return;
-    }
-    comp.magic = 0;
-    let boxed = Box::from_raw(comp as *mut Component);
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+    // The standard: FreeInstance frees everything the instance allocated, its states too.
+    let states = STATES.remove_owned_by(handle_of(c));
+    let _ = catch_unwind(AssertUnwindSafe(move || {
+        drop(states);
+        drop(boxed)
+    }));
 }
 
 // ---- initialization, termination, reset -------------------------------------------------
@@ -415,26 +415,43 @@ pub unsafe extern "C" fn fmi2SetString(
 
 // ---- FMU state -----------------------------------------------------------------------------
 
+/// The FMU state behind handle `s`, if it is a live state of this library. (A state of
+/// another instance of the same model is accepted, as the Reference-FMUs do; `restore`
+/// refuses one of another model. It lives until freed or until its instance is freed.)
 unsafe fn state_arg<'a>(
     inst: &mut Instance,
     func: &str,
     s: fmi2FMUstate,
 ) -> Result<&'a mut StateBox, Status> {
-    match (s as *mut StateBox).as_mut() {
-        Some(b) if b.magic == STATE_MAGIC => Ok(b),
-        Some(_) => Err(inst.error(
+    if s.is_null() {
+        return Err(inst.error(func, "FMUstate is NULL"));
+    }
+    // SAFETY: the handle is checked by the registry first; FMI allows one call at a time.
+    match STATES.get(handle_of(s)) {
+        Some(b) => Ok(b),
+        None => Err(inst.error(
             func,
-            "FMUstate is not an FMU state of this FMU (or was freed)",
+            "FMUstate is not a live FMU state of this FMU (freed, freed with its instance, or never given out)",
         )),
-        None => Err(inst.error(func, "FMUstate is NULL")),
     }
 }
 
-fn new_state(snapshot: Snapshot) -> fmi2FMUstate {
-    Box::into_raw(Box::new(StateBox {
-        magic: STATE_MAGIC,
-        snapshot,
-    })) as fmi2FMUstate
+fn new_state(
+    inst: &mut Instance,
+    func: &str,
+    c: fmi2Component,
+    snapshot: Snapshot,
+) -> Result<fmi2FMUstate, Status> {
+    match STATES.insert(Box::new(StateBox { snapshot }), handle_of(c)) {
+        Ok(h) => Ok(as_handle(h)),
+        Err(_) => Err(inst.error(
+            func,
+            &format!(
+                "{} FMU states are alive, the most this FMU can hold at once; free some with fmi2FreeFMUstate",
+                STATES.capacity()
+            ),
+        )),
+    }
 }
 
 #[no_mangle]
@@ -449,7 +466,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
         };
         if slot.is_null() {
             let s = try_status!(inst.snapshot(F));
-            *slot = new_state(s);
+            *slot = try_status!(new_state(inst, F, c, s));
             Status::Ok
         } else {
             let b = try_status!(state_arg(inst, F, *slot));
@@ -481,9 +498,8 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         if slot.is_null() {
             return Status::Ok; // nothing to free, as the standard allows
         }
-        let b = try_status!(state_arg(inst, F, *slot));
-        b.magic = 0;
-        drop(Box::from_raw(b as *mut StateBox));
+        try_status!(state_arg(inst, F, *slot));
+        drop(STATES.remove(handle_of(*slot)));
         *slot = std::ptr::null_mut();
         Status::Ok
     })
@@ -562,9 +578,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         }
         let s = try_status!(inst.deserialize(bytes));
         if slot.is_null() {
-            *slot = new_state(s);
+            *slot = try_status!(new_state(inst, F, c, s));
         } else {
-            (*(*slot as *mut StateBox)).snapshot = s;
+            try_status!(state_arg(inst, F, *slot)).snapshot = s;
         }
         Status::Ok
     })

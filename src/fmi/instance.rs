@@ -108,12 +108,22 @@ impl StatusKind {
     }
 }
 
+/// The spacing of doubles at `x`.
+pub fn ulp(x: f64) -> f64 {
+    let a = x.abs();
+    if a.is_finite() {
+        f64::from_bits(a.to_bits() + 1) - a
+    } else {
+        f64::NAN
+    }
+}
+
 /// Receives every message: (status, category, preformatted message).
 pub type LogSink = Box<dyn Fn(Status, &str, &str)>;
 
 /// Relative tolerance when comparing a communication point with the instance's time and
 /// the end of a step with the stop time.
-const TIME_TOLERANCE: f64 = 1e-9;
+pub const TIME_TOLERANCE: f64 = 1e-9;
 
 pub struct Instance {
     info: &'static ModelInfo,
@@ -340,7 +350,8 @@ impl Instance {
         if let Err(s) = self.begin(F, allowed::EXIT_INIT) {
             return s;
         }
-        if let Err(e) = self.model.initialize(&mut self.vars, self.start_time) {
+        let r = self.model.initialize(&mut self.vars, self.start_time);
+        if let Err(e) = r.and_then(|()| self.outputs_finite()) {
             return self.error(F, &format!("initialization failed: {e}"));
         }
         self.dirty = true;
@@ -392,6 +403,22 @@ impl Instance {
                 &format!(
                     "currentCommunicationPoint = {t} does not match the FMU's time {}",
                     self.time
+                ),
+            );
+        }
+        let end = t + h;
+        if !end.is_finite() {
+            return self.error(
+                F,
+                &format!("the step from {t} by {h} ends at {end}, not a finite time"),
+            );
+        }
+        if end <= t {
+            return self.error(
+                F,
+                &format!(
+                    "communicationStepSize = {h:e} does not advance the time {t} in double precision (the spacing of doubles there is {:e} s)",
+                    ulp(t)
                 ),
             );
         }
@@ -507,6 +534,17 @@ impl Instance {
                     "the FMU state belongs to model {}, not {}",
                     s.identifier, self.info.identifier
                 ),
+            ));
+        }
+        let times = state::Times {
+            time: s.time,
+            start: s.start_time,
+            stop: s.stop_time,
+        };
+        if let Err(e) = state::validate(self.info, s.model.as_ref(), &times, s.vars.values()) {
+            return Err(self.error(
+                func,
+                &format!("this FMU state cannot be serialized, it could not be read back: {e}"),
             ));
         }
         Ok(state::serialize(self.info, s))

@@ -6,7 +6,7 @@
 //! u32 n + n f64 variable values (by value reference), u32 m + m f64 internal model state,
 //! u32 CRC-32 of everything before it. Nothing is a raw struct copy or a pointer.
 
-use super::instance::Phase;
+use super::instance::{Phase, TIME_TOLERANCE};
 use crate::model::{Causality, DynModel, ModelInfo, VarType, Vars};
 
 pub const MAGIC: &[u8; 8] = b"SMCFMUST";
@@ -49,6 +49,69 @@ pub fn serialize(info: &ModelInfo, s: &Snapshot) -> Vec<u8> {
     let crc = crc32fast::hash(&b);
     b.extend_from_slice(&crc.to_le_bytes());
     b
+}
+
+/// The times of a state.
+pub struct Times {
+    pub time: f64,
+    pub start: f64,
+    pub stop: Option<f64>,
+}
+
+/// The rules every state obeys, whether made by calls or read from bytes: the same as
+/// fmi2SetupExperiment, fmi2DoStep and fmi2Set* enforce. `serialize` refuses a state that
+/// breaks them, so that every buffer written with fmi2OK reads back.
+pub fn validate(
+    info: &ModelInfo,
+    model: &dyn DynModel,
+    t: &Times,
+    values: &[f64],
+) -> Result<(), String> {
+    if !(t.time.is_finite() && t.start.is_finite()) {
+        return Err("its times are not finite".into());
+    }
+    let tol = TIME_TOLERANCE * t.start.abs().max(t.time.abs()).max(1.0);
+    if t.time < t.start - tol {
+        return Err(format!(
+            "its time {} is before its start time {}",
+            t.time, t.start
+        ));
+    }
+    if let Some(stop) = t.stop {
+        if !stop.is_finite() || stop < t.start || t.time > stop + tol {
+            return Err(format!(
+                "its stop time {stop} is not finite, or before its start time {} or its time {}",
+                t.start, t.time
+            ));
+        }
+    }
+    if values.len() != info.variables.len() {
+        return Err(format!(
+            "it holds {} variables, {} has {}",
+            values.len(),
+            info.identifier,
+            info.variables.len()
+        ));
+    }
+    for (v, x) in info.variables.iter().zip(values) {
+        let ok = match v.ty {
+            VarType::Real => x.is_finite(),
+            VarType::Integer => x.fract() == 0.0 && (i32::MIN as f64..=i32::MAX as f64).contains(x),
+            VarType::Boolean => *x == 0.0 || *x == 1.0,
+            VarType::String => false,
+        };
+        // The same rules as fmi2SetReal & co.: a well-formed buffer cannot smuggle in a
+        // value the FMU would refuse.
+        let in_range = v.min.is_none_or(|m| *x >= m) && v.max.is_none_or(|m| *x <= m);
+        let settable = matches!(v.causality, Causality::Parameter | Causality::Input);
+        if !ok || !in_range || (settable && model.check(v.vr, *x).is_err()) {
+            return Err(format!("'{}' has the invalid value {x}", v.name));
+        }
+    }
+    // The internal state must read back too.
+    let mut internal = Vec::new();
+    model.save(&mut internal);
+    model.fresh().restore(&internal)
 }
 
 /// Reads fields from the front of a byte slice, failing on a short buffer.
@@ -149,33 +212,16 @@ pub fn deserialize(
     let stop_defined = r.flag("stop time")?;
     let stop = r.f64()?;
     let dirty = r.flag("outputs stale")?;
-    if !(time.is_finite() && start_time.is_finite() && stop.is_finite()) {
-        return Err("its times are not finite".into());
-    }
     let values = r.f64s(info.variables.len())?;
-    if values.len() != info.variables.len() {
-        return Err(format!(
-            "it holds {} variables, {} has {}",
-            values.len(),
-            info.identifier,
-            info.variables.len()
-        ));
+    let times = Times {
+        time,
+        start: start_time,
+        stop: stop_defined.then_some(stop),
+    };
+    if !stop.is_finite() {
+        return Err("its stop time is not finite".into());
     }
-    for (v, x) in info.variables.iter().zip(&values) {
-        let ok = match v.ty {
-            VarType::Real => x.is_finite(),
-            VarType::Integer => x.fract() == 0.0 && (i32::MIN as f64..=i32::MAX as f64).contains(x),
-            VarType::Boolean => *x == 0.0 || *x == 1.0,
-            VarType::String => false,
-        };
-        // The same rules as fmi2SetReal & co.: a well-formed buffer cannot smuggle in a
-        // value the FMU would refuse.
-        let in_range = v.min.is_none_or(|m| *x >= m) && v.max.is_none_or(|m| *x <= m);
-        let settable = matches!(v.causality, Causality::Parameter | Causality::Input);
-        if !ok || !in_range || (settable && model.check(v.vr, *x).is_err()) {
-            return Err(format!("'{}' has the invalid value {x}", v.name));
-        }
-    }
+    validate(info, model.as_ref(), &times, &values)?;
     let internal = r.f64s(1 << 20)?;
     if !r.bytes.is_empty() {
         return Err(format!("{} bytes are left over", r.bytes.len()));
@@ -188,7 +234,7 @@ pub fn deserialize(
         phase,
         time,
         start_time,
-        stop_time: stop_defined.then_some(stop),
+        stop_time: times.stop,
         dirty,
         vars,
         model: model.clone_box(),

@@ -201,9 +201,19 @@ impl<L: Law> Model for Controller<L> {
             self.hold = vars.vec3(L::VRS.q);
             self.started = true;
         }
+        if vars.int(L::VRS.surface) != 2 {
+            return StepResult::Done; // only the PID surface has an integral
+        }
         // The sampled error e(t), held over the step.
         let (_, s) = self.evaluate(vars, time);
-        self.integral += s.e * h;
+        let integral = self.integral + s.e * h;
+        if integral.iter().any(|x| !x.is_finite()) {
+            return StepResult::Failed(format!(
+                "the integral of the error overflows at t = {time} (e = {:?}): the reference or the measured angles are out of any physical range",
+                s.e.as_slice()
+            ));
+        }
+        self.integral = integral;
         StepResult::Done
     }
 

@@ -38,21 +38,55 @@ pub fn substep_count(len: f64, max: f64) -> usize {
     ((len / max) * (1.0 - 1e-12)).ceil().max(1.0) as usize
 }
 
+/// Why an RK4 substep could not be taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SubstepError {
+    Singular(Singular),
+    /// A stage moved beta by `moved` rad, pi or more: the crossing of a singularity can no
+    /// longer be told from the signs, and the substep is far too long for the motion.
+    Runaway {
+        moved: f64,
+    },
+}
+
+impl From<Singular> for SubstepError {
+    fn from(s: Singular) -> Self {
+        SubstepError::Singular(s)
+    }
+}
+
 /// One classic RK4 step of the state (q, dq) with constant generalized force `f`. The
-/// stages' sin/cos of beta come from the first one's by a small shift.
+/// stages' sin/cos of beta come from the first one's by a small shift. A stage or the end
+/// on the other side of a multiple of pi (sin beta of the other sign) is the singularity
+/// too: a trajectory through beta = 0 between stage points must not be stepped over.
 pub fn rk4(
     m: Inertia,
     q: &Vector3<f64>,
     dq: &Vector3<f64>,
     f: &Vector3<f64>,
     dt: f64,
-) -> Result<(Vector3<f64>, Vector3<f64>), Singular> {
+) -> Result<(Vector3<f64>, Vector3<f64>), SubstepError> {
     let h2 = 0.5 * dt;
     let b = q[1];
     let (s, c) = b.sin_cos();
+    // (sin, cos) at beta + d, refusing a move of pi or more and a change of side.
+    let at = |d: f64| {
+        if d.is_nan() || d.abs() >= std::f64::consts::PI {
+            return Err(SubstepError::Runaway { moved: d });
+        }
+        let (sd, cd) = dynamics::sin_cos_shifted(b, s, c, d);
+        if sd * s > 0.0 {
+            Ok((sd, cd))
+        } else {
+            Err(SubstepError::Singular(Singular {
+                beta: b + d,
+                from: Some(b),
+            }))
+        }
+    };
     let stage = |d: f64, v: &Vector3<f64>| {
-        let (s, c) = dynamics::sin_cos_shifted(b, s, c, d);
-        dynamics::acceleration_sc(m, b + d, s, c, v, f)
+        let (sd, cd) = at(d)?;
+        Ok::<_, SubstepError>(dynamics::acceleration_sc(m, b + d, sd, cd, v, f)?)
     };
     let a1 = dynamics::acceleration_sc(m, b, s, c, dq, f)?;
     let (q2, v2) = (q + dq * h2, dq + a1 * h2);
@@ -61,11 +95,10 @@ pub fn rk4(
     let a3 = stage(q3[1] - b, &v3)?;
     let (q4, v4) = (q + v3 * dt, dq + a3 * dt);
     let a4 = stage(q4[1] - b, &v4)?;
-    let s = dt / 6.0;
-    Ok((
-        q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * s,
-        dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * s,
-    ))
+    let s6 = dt / 6.0;
+    let q_end = q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * s6;
+    at(q_end[1] - b)?;
+    Ok((q_end, dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * s6))
 }
 
 impl Model for SphericalMotor {
@@ -142,9 +175,21 @@ impl Model for SphericalMotor {
                 d.hold
             ));
         }
+        if let Some(why) = d.unresolved(end) {
+            return StepResult::Failed(why);
+        }
         let mut t = time;
-        // Segments end at disturbance boundaries, so no substep straddles one.
+        // Segments end at disturbance boundaries, so no substep straddles one. Each makes
+        // progress (boundaries are resolved, see above); the count bounds the loop anyway.
+        let mut segments_left = boundaries as u64 + 2;
         while t < end {
+            if segments_left == 0 {
+                return StepResult::Failed(format!(
+                    "internal limit: the step from {time} by {h} did not finish in {} hold segments",
+                    boundaries as u64 + 2
+                ));
+            }
+            segments_left -= 1;
             let (seg_end, dist) = if d.is_off() {
                 (end, Vector3::zeros())
             } else {
@@ -153,6 +198,12 @@ impl Model for SphericalMotor {
                 let seg_end = if b < end - 1e-9 * d.hold { b } else { end };
                 (seg_end, d.value(k))
             };
+            if seg_end <= t {
+                return StepResult::Failed(format!(
+                    "the hold boundary after t = {t} does not lie after it in double precision (disturbance_hold = {} s)",
+                    d.hold
+                ));
+            }
             let f = tau + dist;
             let n = substep_count(seg_end - t, max_substep);
             let dt = (seg_end - t) / n as f64;
@@ -168,11 +219,17 @@ impl Model for SphericalMotor {
                             t + i as f64 * dt
                         ));
                     }
-                    Err(s) => {
+                    Err(SubstepError::Singular(s)) => {
                         return StepResult::Stopped {
                             time: t + i as f64 * dt,
                             reason: s.to_string(),
                         };
+                    }
+                    Err(SubstepError::Runaway { moved }) => {
+                        return StepResult::Failed(format!(
+                            "at t = {} a substep of {dt:e} s would move beta by {moved:e} rad (pi or more): the state runs away (torque {tau:?}), or max_substep = {max_substep} s is far too long for the motion",
+                            t + i as f64 * dt
+                        ));
                     }
                 }
             }
@@ -267,7 +324,7 @@ mod tests {
         let (mut m, mut vars) = setup([0.0; 3]);
         vars.set_vec3(v::TAU, &Vector3::new(1e300, -1e300, 1e300));
         assert!(
-            matches!(m.step(&mut vars, 0.0, 1e-3), StepResult::Failed(r) if r.contains("overflowed"))
+            matches!(m.step(&mut vars, 0.0, 1e-3), StepResult::Failed(r) if r.contains("overflowed") || r.contains("runs away"))
         );
         assert!(
             m.q.iter().all(|x| x.is_finite()),

@@ -36,12 +36,38 @@ impl Instance {
         } else {
             self.model.update_outputs(&mut self.vars, self.time)
         };
+        let r = r.and_then(|()| self.outputs_finite());
         match r {
             Ok(()) => {
                 self.dirty = false;
                 Ok(())
             }
             Err(e) => Err(self.error(func, &format!("could not compute the outputs: {e}"))),
+        }
+    }
+
+    /// No computed Real value may be NaN or infinite: a model whose arithmetic overflows
+    /// (from finite, in-range inputs) reports it instead of handing it out with fmi2OK.
+    pub(super) fn outputs_finite(&self) -> Result<(), String> {
+        let computed = |v: &VarInfo| {
+            v.ty == VarType::Real
+                && matches!(
+                    v.causality,
+                    Causality::Output | Causality::Local | Causality::CalculatedParameter
+                )
+        };
+        match self
+            .info
+            .variables
+            .iter()
+            .find(|v| computed(v) && !self.vars.get(v.vr).is_finite())
+        {
+            None => Ok(()),
+            Some(v) => Err(format!(
+                "'{}' = {} is not a finite number: the inputs and parameters drive the model out of floating-point range",
+                v.name,
+                self.vars.get(v.vr)
+            )),
         }
     }
 
