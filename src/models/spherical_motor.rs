@@ -1,8 +1,12 @@
 //! The plant: a 3-DOF spherical motor (SPEC section 2), integrated with classic RK4 over
 //! substeps no longer than `max_substep`, torque held over the communication step.
 
+mod substep;
+
+pub use substep::{rk4, SubstepError};
+
 use crate::disturbance::Disturbance;
-use crate::dynamics::{self, Inertia, Singular};
+use crate::dynamics::{self, Inertia};
 use crate::model::{Model, ModelInfo, StepResult, Vars};
 use crate::tables::spherical_motor as v;
 use nalgebra::Vector3;
@@ -36,69 +40,6 @@ fn disturbance(vars: &Vars) -> Disturbance {
 /// that 1e-3 / 1e-4 is 10 substeps, not 11).
 pub fn substep_count(len: f64, max: f64) -> usize {
     ((len / max) * (1.0 - 1e-12)).ceil().max(1.0) as usize
-}
-
-/// Why an RK4 substep could not be taken.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SubstepError {
-    Singular(Singular),
-    /// A stage moved beta by `moved` rad, pi or more: the crossing of a singularity can no
-    /// longer be told from the signs, and the substep is far too long for the motion.
-    Runaway {
-        moved: f64,
-    },
-}
-
-impl From<Singular> for SubstepError {
-    fn from(s: Singular) -> Self {
-        SubstepError::Singular(s)
-    }
-}
-
-/// One classic RK4 step of the state (q, dq) with constant generalized force `f`. The
-/// stages' sin/cos of beta come from the first one's by a small shift. A stage or the end
-/// on the other side of a multiple of pi (sin beta of the other sign) is the singularity
-/// too: a trajectory through beta = 0 between stage points must not be stepped over.
-pub fn rk4(
-    m: Inertia,
-    q: &Vector3<f64>,
-    dq: &Vector3<f64>,
-    f: &Vector3<f64>,
-    dt: f64,
-) -> Result<(Vector3<f64>, Vector3<f64>), SubstepError> {
-    let h2 = 0.5 * dt;
-    let b = q[1];
-    let (s, c) = b.sin_cos();
-    // (sin, cos) at beta + d, refusing a move of pi or more and a change of side.
-    let at = |d: f64| {
-        if d.is_nan() || d.abs() >= std::f64::consts::PI {
-            return Err(SubstepError::Runaway { moved: d });
-        }
-        let (sd, cd) = dynamics::sin_cos_shifted(b, s, c, d);
-        if sd * s > 0.0 {
-            Ok((sd, cd))
-        } else {
-            Err(SubstepError::Singular(Singular {
-                beta: b + d,
-                from: Some(b),
-            }))
-        }
-    };
-    let stage = |d: f64, v: &Vector3<f64>| {
-        let (sd, cd) = at(d)?;
-        Ok::<_, SubstepError>(dynamics::acceleration_sc(m, b + d, sd, cd, v, f)?)
-    };
-    let a1 = dynamics::acceleration_sc(m, b, s, c, dq, f)?;
-    let (q2, v2) = (q + dq * h2, dq + a1 * h2);
-    let a2 = stage(q2[1] - b, &v2)?;
-    let (q3, v3) = (q + v2 * h2, dq + a2 * h2);
-    let a3 = stage(q3[1] - b, &v3)?;
-    let (q4, v4) = (q + v3 * dt, dq + a3 * dt);
-    let a4 = stage(q4[1] - b, &v4)?;
-    let s6 = dt / 6.0;
-    let q_end = q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * s6;
-    at(q_end[1] - b)?;
-    Ok((q_end, dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * s6))
 }
 
 impl Model for SphericalMotor {
@@ -178,6 +119,7 @@ impl Model for SphericalMotor {
         if let Some(why) = d.unresolved(end) {
             return StepResult::Failed(why);
         }
+        let mut budget = substep::REFINEMENT_BUDGET;
         let mut t = time;
         // Segments end at disturbance boundaries, so no substep straddles one. Each makes
         // progress (boundaries are resolved, see above); the count bounds the loop anyway.
@@ -208,29 +150,10 @@ impl Model for SphericalMotor {
             let n = substep_count(seg_end - t, max_substep);
             let dt = (seg_end - t) / n as f64;
             for i in 0..n {
-                match rk4(m, &self.q, &self.dq, &f, dt) {
-                    Ok((q, dq)) if q.iter().chain(dq.iter()).all(|x| x.is_finite()) => {
-                        self.q = q;
-                        self.dq = dq;
-                    }
-                    Ok(_) => {
-                        return StepResult::Failed(format!(
-                            "the state overflowed at t = {} (torque {tau:?}): the inputs or parameters are out of any physical range",
-                            t + i as f64 * dt
-                        ));
-                    }
-                    Err(SubstepError::Singular(s)) => {
-                        return StepResult::Stopped {
-                            time: t + i as f64 * dt,
-                            reason: s.to_string(),
-                        };
-                    }
-                    Err(SubstepError::Runaway { moved }) => {
-                        return StepResult::Failed(format!(
-                            "at t = {} a substep of {dt:e} s would move beta by {moved:e} rad (pi or more): the state runs away (torque {tau:?}), or max_substep = {max_substep} s is far too long for the motion",
-                            t + i as f64 * dt
-                        ));
-                    }
+                let at = t + i as f64 * dt;
+                let r = substep::advance(m, &mut self.q, &mut self.dq, &f, dt, &mut budget);
+                if let Err(e) = r {
+                    return e.into_result(at, &tau);
                 }
             }
             t = seg_end;

@@ -111,6 +111,11 @@ fn attribute(xml: &str, name: &str) -> String {
 
 impl Fmu {
     pub fn load(id: &str) -> Fmu {
+        Fmu::load_with(id, libc::RTLD_NOW | libc::RTLD_LOCAL)
+    }
+
+    /// `load` with the given dlopen flags (some importers use RTLD_GLOBAL).
+    pub fn load_with(id: &str, flags: libc::c_int) -> Fmu {
         static LOADS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let n = LOADS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!("smc-fmu-{id}-{}-{n}", std::process::id()));
@@ -118,7 +123,7 @@ impl Fmu {
         let xml = extract(&fmu_dir().join(format!("{id}.fmu")), &dir);
         let so = dir.join(format!("binaries/linux64/{id}.so"));
         let path = CString::new(so.to_str().unwrap()).unwrap();
-        let handle = unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+        let handle = unsafe { libc::dlopen(path.as_ptr(), flags) };
         assert!(!handle.is_null(), "dlopen {}", so.display());
         let guid = attribute(&xml, "guid");
         let guid_c = CString::new(guid.as_str()).unwrap();
