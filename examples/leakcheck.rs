@@ -1,6 +1,7 @@
 //! Memory check driver, meant to run under valgrind (scripts/leakcheck.sh): for every
 //! packaged FMU, dlopened like an importer does, 10,000 instantiate/free cycles and every
-//! FMU-state function, including the error paths that log.
+//! FMU-state function, including the error paths that log, and calls through freed
+//! instance and state handles.
 //!
 //!     cargo build --release --example leakcheck && valgrind ... target/release/examples/leakcheck
 
@@ -30,6 +31,37 @@ unsafe fn initialize(a: &dl::Api, c: fmi2Component) {
     assert_eq!((a.fmi2ExitInitializationMode)(c), fmi2OK);
 }
 
+/// Calls through freed instance and state handles, with their slots reused, and double
+/// frees: each must be refused without reading freed memory (memcheck would say so).
+unsafe fn stale_handles(a: &dl::Api, f: &dl::Fmu, cb: &fmi2CallbackFunctions) {
+    for _ in 0..100 {
+        let old = f.instantiate(cb);
+        (a.fmi2FreeInstance)(old);
+        let new = f.instantiate(cb); // likely the slot (and memory) `old` had
+        initialize(a, new);
+        assert_eq!((a.fmi2DoStep)(old, 0.0, 1e-3, 0), fmi2Error);
+        assert_eq!((a.fmi2SetupExperiment)(old, 0, 0.0, 0.0, 0, 0.0), fmi2Error);
+        let mut x = 0.0;
+        assert_eq!((a.fmi2GetReal)(old, [0u32].as_ptr(), 1, &mut x), fmi2Error);
+        (a.fmi2FreeInstance)(old); // double free: a no-op
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!((a.fmi2GetFMUstate)(new, &mut s), fmi2OK);
+        let mut copy = s;
+        assert_eq!((a.fmi2FreeFMUstate)(new, &mut s), fmi2OK);
+        let mut again: fmi2FMUstate = null_mut();
+        assert_eq!((a.fmi2GetFMUstate)(new, &mut again), fmi2OK); // reuses the slot
+        assert_eq!((a.fmi2SetFMUstate)(new, copy), fmi2Error);
+        assert_eq!((a.fmi2Reset)(new), fmi2OK);
+        assert_eq!((a.fmi2FreeFMUstate)(new, &mut copy), fmi2Error);
+        let mut n = 0;
+        assert_eq!((a.fmi2SerializedFMUstateSize)(new, copy, &mut n), fmi2Error);
+        assert_eq!((a.fmi2SetFMUstate)(new, again), fmi2OK);
+        // `again` is freed with its instance.
+        (a.fmi2FreeInstance)(new);
+        assert_eq!((a.fmi2SetFMUstate)(new, again), fmi2Error);
+    }
+}
+
 fn main() {
     let cycles: usize = std::env::args()
         .nth(1)
@@ -54,6 +86,7 @@ fn main() {
                 }
                 (a.fmi2FreeInstance)(c);
             }
+            stale_handles(a, &f, &cb);
             // Every state function, on good and bad input.
             let c = f.instantiate(&cb);
             initialize(a, c);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: packaging, Rust unit / C-ABI / importer tests, then the packaged
-# FMUs under fmpy (pytest fmu-tests).
+# The whole test suite: packaging, Rust unit / C-ABI / importer tests, the hostile
+# importer, valgrind, coverage-guided fuzzing, then the packaged FMUs under fmpy (pytest).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -21,5 +21,7 @@ echo "== hostile-importer summary"
 cat target/hostile-summary.txt
 echo "== valgrind memcheck"
 ./scripts/leakcheck.sh
+echo "== fuzzing the C API (cargo fuzz, 60 s per target)"
+./scripts/fuzz.sh 60
 echo "== pytest fmu-tests"
 "$PY" -m pytest fmu-tests -q

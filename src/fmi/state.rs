@@ -240,3 +240,45 @@ pub fn deserialize(
         model: model.clone_box(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models;
+
+    fn snapshot(time: f64, start: f64, stop: Option<f64>) -> (&'static ModelInfo, Vec<u8>) {
+        let entry = models::by_identifier("SMC").unwrap();
+        let info = (entry.info)();
+        let s = Snapshot {
+            identifier: info.identifier,
+            phase: Phase::StepComplete,
+            time,
+            start_time: start,
+            stop_time: stop,
+            dirty: true,
+            vars: Vars::new(info),
+            model: (entry.create)(),
+        };
+        (info, serialize(info, &s))
+    }
+
+    #[test]
+    fn crafted_times_with_a_valid_checksum_are_refused() {
+        let read = |(info, bytes): (&'static ModelInfo, Vec<u8>)| {
+            let mut m = (models::by_identifier("SMC").unwrap().create)();
+            deserialize(info, &bytes, &mut m).map(|_| ())
+        };
+        assert!(read(snapshot(0.5, 0.0, Some(1.0))).is_ok());
+        for (t, start, stop) in [
+            (1.0, 1.0, Some(0.5)), // stopTime < startTime
+            (0.5, 1.0, None),      // time before startTime
+            (3.0, 0.0, Some(2.0)), // time after stopTime
+        ] {
+            let r = read(snapshot(t, start, stop));
+            assert!(
+                r.is_err(),
+                "time {t}, start {start}, stop {stop:?} accepted"
+            );
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! Writes the fuzz targets' seed corpus (fuzz/seeds/): a valid serialized state of every
+//! model before and after initialization, and API sequences that reach every phase.
+//!
+//!     cargo run --release --example fuzz_seeds
+
+use smc_fmu::fmi::ffi::*;
+use std::ffi::{c_void, CString};
+use std::path::Path;
+
+unsafe extern "C" fn quiet(
+    _: *mut c_void,
+    _: fmi2String,
+    _: fmi2Status,
+    _: fmi2String,
+    _: fmi2String,
+) {
+}
+
+fn state_bytes(guid: &str, initialize: bool) -> Vec<u8> {
+    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+    let cb = fmi2CallbackFunctions {
+        // SAFETY: the FMU passes no variadic arguments.
+        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(quiet as Fixed) }),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let guid = CString::new(guid).unwrap();
+    unsafe {
+        let c = fmi2Instantiate(
+            c"seed".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        if initialize {
+            fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
+            fmi2EnterInitializationMode(c);
+            fmi2ExitInitializationMode(c);
+            for k in 0..3 {
+                assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 0), fmi2OK);
+            }
+        }
+        let mut s = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut s), fmi2OK);
+        let mut n = 0;
+        assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut n), fmi2OK);
+        let mut buf = vec![0u8; n];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut fmi2Byte, n),
+            fmi2OK
+        );
+        fmi2FreeInstance(c);
+        buf
+    }
+}
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds");
+    for (k, entry) in smc_fmu::models::MODELS.iter().enumerate() {
+        let info = (entry.info)();
+        for (init, flag) in [(false, 0u8), (true, 0x80)] {
+            let mut seed = vec![k as u8 | flag | 0x40]; // 0x40: the target fixes the CRC
+            seed.extend(state_bytes(info.guid, init));
+            let dir = root.join("state_bytes");
+            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::write(
+                dir.join(format!("{}-{}.bin", info.identifier, init as u8)),
+                seed,
+            )
+            .unwrap();
+        }
+        // Setup, enter, exit, three steps, a state round trip, free; as op bytes:
+        // (instance, not-freed marker, op, arguments...).
+        let ops: Vec<u8> = [
+            vec![0, 255, 1, 0, 2, 0, 2, 0, 2, 0, 0, 0],
+            vec![0, 255, 2],
+            vec![0, 255, 3],
+            vec![0, 255, 13, 0, 2, 4],
+            vec![0, 255, 13, 0, 2, 4],
+            vec![0, 255, 14, 0],
+            vec![0, 255, 17, 0],
+            vec![0, 255, 15, 0],
+            vec![0, 255, 0],
+        ]
+        .concat();
+        let mut seed = vec![k as u8];
+        seed.extend(ops);
+        let dir = root.join("api_sequence");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(format!("{}.bin", info.identifier)), seed).unwrap();
+    }
+    println!("wrote {}", root.display());
+}

@@ -1,0 +1,109 @@
+//! What both fuzz targets share: the exported fmi2 functions called in-process, a logger
+//! that counts messages, and the invariants every call must keep.
+#![allow(dead_code)]
+
+use smc_fmu::fmi::ffi::*;
+use std::ffi::{c_void, CString};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub static MESSAGES: AtomicUsize = AtomicUsize::new(0);
+
+unsafe extern "C" fn count(
+    _: *mut c_void,
+    _: fmi2String,
+    _: fmi2Status,
+    _: fmi2String,
+    _: fmi2String,
+) {
+    MESSAGES.fetch_add(1, Ordering::Relaxed);
+}
+
+pub fn messages() -> usize {
+    MESSAGES.load(Ordering::Relaxed)
+}
+
+pub fn callbacks() -> fmi2CallbackFunctions {
+    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+    fmi2CallbackFunctions {
+        // SAFETY: the FMU passes every message preformatted, with no variadic arguments.
+        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(count as Fixed) }),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    }
+}
+
+/// The model with index `k` (mod the number of models).
+pub fn model(k: u8) -> &'static smc_fmu::model::ModelInfo {
+    let models = &smc_fmu::models::MODELS;
+    (models[k as usize % models.len()].info)()
+}
+
+/// A new Co-Simulation instance of `info` (never refused: the GUID is right).
+pub fn instantiate(info: &smc_fmu::model::ModelInfo) -> fmi2Component {
+    let guid = CString::new(info.guid).unwrap();
+    let cb = callbacks(); // the FMU keeps a copy
+    let c = unsafe {
+        fmi2Instantiate(
+            c"fuzz".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null(), "instantiate refused its own GUID");
+    c
+}
+
+/// Every status is one of the five fmi2Status values.
+pub fn status(s: fmi2Status) -> fmi2Status {
+    assert!((0..=4).contains(&s), "status {s} is not an fmi2Status");
+    s
+}
+
+/// All Real value references of a model.
+pub fn reals(info: &smc_fmu::model::ModelInfo) -> Vec<u32> {
+    info.variables
+        .iter()
+        .filter(|v| v.ty == smc_fmu::model::VarType::Real)
+        .map(|v| v.vr as u32)
+        .collect()
+}
+
+/// Reads every Real: with fmi2OK, all must be finite.
+pub fn outputs_finite(c: fmi2Component, info: &smc_fmu::model::ModelInfo) {
+    let vrs = reals(info);
+    let mut out = vec![0.0; vrs.len()];
+    let s = status(unsafe { fmi2GetReal(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) });
+    if s == fmi2OK {
+        assert!(
+            out.iter().all(|x| x.is_finite()),
+            "fmi2GetReal OK with a non-finite value: {out:?}"
+        );
+    }
+}
+
+/// A state that serializes with fmi2OK reads back with fmi2OK.
+pub fn state_round_trip(c: fmi2Component, s: fmi2FMUstate) {
+    unsafe {
+        let mut n = 0;
+        if status(fmi2SerializedFMUstateSize(c, s, &mut n)) != fmi2OK {
+            return;
+        }
+        let mut buf = vec![0 as fmi2Byte; n];
+        assert_eq!(
+            status(fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), n)),
+            fmi2OK
+        );
+        let mut back = std::ptr::null_mut();
+        let r = status(fmi2DeSerializeFMUstate(c, buf.as_ptr(), n, &mut back));
+        assert_eq!(r, fmi2OK, "a state serialized with OK does not read back");
+        status(fmi2FreeFMUstate(c, &mut back));
+    }
+}
