@@ -121,6 +121,81 @@ fn closed_loop(plant: &Bench, ctrl: &Bench, n: usize) {
     }
 }
 
+/// The registry lookup alone (as every exported call makes it), and the cheapest call.
+fn handle_check(b: &Bench) -> (f64, f64) {
+    use smc_fmu::fmi::handles::Registry;
+    static REGISTRY: Registry<u64, 1024> = Registry::new();
+    let handles: Vec<u64> = (0..64)
+        .map(|k| REGISTRY.insert(Box::new(k), 0).unwrap())
+        .collect();
+    let n = 1_000_000;
+    let lookup = best(7, n, || {
+        let mut sum = 0u64;
+        for k in 0..n {
+            let h = black_box(handles[k & 63]);
+            sum += unsafe { REGISTRY.get(h) }.map_or(0, |v| *v);
+        }
+        black_box(sum);
+    });
+    handles.into_iter().for_each(|h| drop(REGISTRY.remove(h)));
+    let c = b.instance(&[]);
+    let a = &b.f.api;
+    let cheapest = best(7, n, || unsafe {
+        for _ in 0..n {
+            (a.fmi2GetReal)(black_box(c), std::ptr::null(), 0, null_mut());
+        }
+    });
+    unsafe { (a.fmi2FreeInstance)(c) };
+    (lookup, cheapest)
+}
+
+/// The numbers of a table row whose first cell starts with `first`.
+fn row(md: &str, first: &str) -> Vec<f64> {
+    md.lines()
+        .find(|l| l.starts_with(&format!("| {first}")))
+        .map(|l| {
+            l.split('|')
+                .skip(2)
+                .filter_map(|c| c.trim().parse().ok())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Each performance target against what this run measured.
+fn targets_met(md: &str) -> Vec<String> {
+    let verdict = |ok: bool| if ok { "met" } else { "NOT met" };
+    let mut out = vec!["| target | measured | limit | verdict |".to_string(), "|---|---|---|---|".to_string()];
+    let mut push = |what: &str, x: f64, unit: &str, limit: f64| {
+        out.push(format!("| {what} | {x:.2} {unit} | {limit} {unit} | {} |", verdict(x <= limit)));
+    };
+    push("plant fmi2DoStep, h = 1 ms", row(md, "SphericalMotor |")[0], "ns", 1000.0);
+    for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
+        push(&format!("{c} fmi2DoStep"), row(md, &format!("{c} |"))[0], "ns", 100.0);
+    }
+    push("FuzzySMC set inputs + get outputs + doStep", row(md, "FuzzySMC |")[1], "ns", 1000.0);
+    for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
+        push(&format!("closed loop with {c}, 8 s at 1 ms"), row(md, &format!("SphericalMotor + {c} |"))[0], "ms", 15.0);
+    }
+    push("handle check per call", row(md, "registry lookup")[0], "ns", 5.0);
+    let per_step: Vec<f64> = [1000, 2000, 4000, 8000, 16000].iter().map(|n| row(md, &format!("{n} steps |"))[0]).collect();
+    let spread = |v: &[f64]| {
+        let (lo, hi) = v.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        100.0 * (hi / lo - 1.0)
+    };
+    out.push(String::new());
+    out.push(format!(
+        "Cost per step of the closed loop from 1,000 to 16,000 steps: within {:.0}% (linear in the number of steps).",
+        spread(&per_step)
+    ));
+    let per_instance: Vec<f64> = [1, 10, 100, 1000].iter().map(|n| row(md, &format!("{n} instances |"))[0]).collect();
+    out.push(format!(
+        "Cost per instance-step from 1 to 1,000 plant instances: within {:.0}%.",
+        spread(&per_instance)
+    ));
+    out
+}
+
 fn main() {
     let fmus: Vec<dl::Fmu> = dl::ALL.iter().map(|id| dl::Fmu::load(id)).collect();
     let benches: Vec<Bench> = fmus.iter().map(Bench::new).collect();
@@ -213,7 +288,7 @@ fn main() {
     line("|---|---|".into());
     for n in [1000, 2000, 4000, 8000, 16000] {
         let ns = best(5, n, || closed_loop(&benches[0], &benches[4], n));
-        line(format!("| {n} | {ns:.0} |"));
+        line(format!("| {n} steps | {ns:.0} |"));
     }
 
     line(String::new());
@@ -239,7 +314,24 @@ fn main() {
         });
         cs.into_iter()
             .for_each(|c| unsafe { (a.fmi2FreeInstance)(c) });
-        line(format!("| {count} | {ns:.0} |"));
+        line(format!("| {count} instances | {ns:.0} |"));
+    }
+    line(String::new());
+    line("| handle check | ns |".into());
+    line("|---|---|".into());
+    let (lookup, cheapest) = handle_check(&benches[1]);
+    line(format!("| registry lookup of a live handle (the check every call makes) | {lookup:.2} |"));
+    line(format!("| cheapest call, fmi2GetReal of 0 values through dlsym (SMC) | {cheapest:.2} |"));
+    line(String::new());
+    line(format!(
+        "The handle check is {:.0}% of the cheapest call.",
+        100.0 * lookup / cheapest
+    ));
+    line(String::new());
+    for t in targets_met(&md.clone()) {
+        println!("{t}");
+        md.push_str(&t);
+        md.push('\n');
     }
     let mut out = String::new();
     writeln!(

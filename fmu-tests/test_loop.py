@@ -44,11 +44,12 @@ def orchestration_files():
 def test_container_fmu_matches_the_master(orchestration_files, controller, scenario):
     from fmpy.validation import validate_fmu
     assert validate_fmu(str(orchestrations.container_path(controller))) == []
-    t, q, tau = orchestrations.run_container(controller, scenario, stop=1.0)
-    r = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], stop=1.0)
-    assert len(t) == len(r["time"])
-    assert np.max(np.abs(q - r["q"])) < 1e-9
-    assert np.max(np.abs(tau - r["tau"])) < 1e-9
+    # The whole run: the container steps the same two FMUs in the same order, so it
+    # must equal the master bit for bit, not only at first.
+    t, q, tau = orchestrations.run_container(controller, scenario, stop=cosim.STOP)
+    r = cosim.closed_loop(controller, cosim.SCENARIOS[scenario])
+    assert len(t) == len(r["time"]) == round(cosim.STOP / cosim.STEP) + 1
+    assert np.array_equal(q, r["q"]) and np.array_equal(tau, r["tau"])
 
 
 @pytest.mark.parametrize("controller,scenario", RUNS)
@@ -65,8 +66,34 @@ def test_ssp_matches_the_master_on_the_fmpy_ssp_schedule(orchestration_files, co
     assert np.max(np.abs(jac["q"] - gs["q"])) > 1e-4
 
 
+def filtered_hf_rms(x, dt, cutoff=50.0):
+    from scipy import signal
+    tt = np.arange(len(x)) * dt
+    x = x - np.polyval(np.polyfit(tt, x, 1), tt)
+    y = signal.sosfiltfilt(signal.butter(8, cutoff, "highpass", fs=1.0 / dt, output="sos"), x)
+    m = len(y) // 10
+    return float(np.sqrt(np.mean(y[m:len(y) - m] ** 2)))
+
+
+def test_hf_metric_has_no_leakage_and_agrees_with_a_filter():
+    """A smooth, non-periodic step response has no torque above 50 Hz: a plain FFT
+    high-pass reports ~1e-2 for it (leakage of the jump between the ends); a 120 Hz sine
+    on top of it is measured at its RMS."""
+    dt = 1e-3
+    t = np.arange(0.0, 7.0, dt)
+    smooth = 1.0 - np.exp(-t / 0.3)
+    assert metrics.hf_rms(smooth, dt) < 1e-5
+    assert filtered_hf_rms(smooth, dt) < 1e-5
+    a = 0.01
+    for x in [smooth + a * np.sin(2 * np.pi * 120 * t), smooth + a * np.sign(np.sin(2 * np.pi * 200 * t + 0.1))]:
+        want = filtered_hf_rms(x, dt)
+        assert want == pytest.approx(metrics.hf_rms(x, dt), rel=1e-3)
+        assert a / 2 < want < a * 1.01
+
+
 def independent_metrics(t, q, tau, target):
-    """The SPEC section 5 metrics written again with plain loops and a direct DFT."""
+    """The SPEC section 5 metrics written again with plain loops (the high-frequency part by
+    a filter, not a spectrum)."""
     n = len(t)
     out = {}
     rises = []
@@ -76,26 +103,21 @@ def independent_metrics(t, q, tau, target):
         t90 = next(t[k] for k in range(n) if (q[k][i] - y0) / (y1 - y0) >= 0.9)
         rises.append(t90 - t10)
     out["rise_time_mean"] = sum(rises) / 3
+    early = [k for k in range(n) if t[k] < metrics.STEP_WINDOW - 1e-12]
     out["overshoot_pct"] = max(max(0.0, max((q[k][i] - target[i]) * math.copysign(1, target[i] - q[0][i])
-                                            for k in range(n))) / abs(target[i] - q[0][i]) * 100 for i in range(3))
+                                            for k in early)) / abs(target[i] - q[0][i]) * 100 for i in range(3))
     sq = [(q[k][i] - target[i]) ** 2 for k in range(n) for i in range(3)]
     out["rms_error"] = math.sqrt(sum(sq) / len(sq))
     late = [(q[k][i] - target[i]) ** 2 for k in range(n) for i in range(3) if t[k] >= 2.0 - 1e-12]
     out["rms_error_late"] = math.sqrt(sum(late) / len(late))
     out["peak_torque"] = max(abs(x) for row in tau for x in row)
     out["chattering_tv"] = sum(abs(tau[k + 1][i] - tau[k][i]) for k in range(n - 1) for i in range(3)) / (t[-1] - t[0])
-    # High-frequency RMS by Parseval over the DFT bins at or above 50 Hz.
+    # High-frequency RMS by another method than the metric's (Welch spectrum): a
+    # time-domain 8th-order Butterworth high-pass, run forwards and backwards, on the
+    # linearly detrended signal; RMS without the first and last 10% (filter transients).
     idx = [k for k in range(n) if t[k] >= 1.0 - 1e-12]
-    m, dt = len(idx), t[1] - t[0]
-    power = 0.0
-    for i in range(3):
-        x = np.array([tau[k][i] for k in idx])
-        for f_bin in range(m):
-            freq = min(f_bin, m - f_bin) / (m * dt)
-            if freq >= 50.0:
-                X = np.sum(x * np.exp(-2j * np.pi * f_bin * np.arange(m) / m))
-                power += abs(X) ** 2 / m ** 2
-    out["hf_torque_rms"] = math.sqrt(power / 3)
+    out["hf_torque_rms"] = math.sqrt(sum(filtered_hf_rms(np.array([tau[k][i] for k in idx]), t[1] - t[0]) ** 2
+                                         for i in range(3)) / 3)
     return out
 
 
@@ -106,5 +128,8 @@ def test_metrics_equal_an_independent_computation(controller):
     got = metrics.compute(r, target)
     want = independent_metrics(list(r["time"]), r["q"].tolist(), r["tau"].tolist(), target)
     for k, v in want.items():
-        assert got[k] == pytest.approx(v, rel=1e-9, abs=1e-12), k
+        if k == "hf_torque_rms":  # two methods: agree to the spectral resolution
+            assert got[k] == pytest.approx(v, rel=0.1), k
+        else:
+            assert got[k] == pytest.approx(v, rel=1e-9, abs=1e-12), k
     assert got["chattering_tv"] > 0 and got["hf_torque_rms"] > 0

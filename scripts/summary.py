@@ -1,0 +1,202 @@
+"""results/summary.md and the README's study block, written from the study's numbers.
+
+Every number below comes from a run of the study or from the FMUs' own start values, and
+every explanatory sentence is emitted only when the numbers it rests on say so."""
+
+import math
+
+import numpy as np
+from fmpy import read_model_description
+
+import cosim
+import metrics
+import readme
+
+LATE = f"RMS e {metrics.STEP_WINDOW:g}-{cosim.STOP:g} s"
+# |S| below this fraction of |S(0)| counts as on the sliding surface: wider than the
+# band the sampled switching chatters in (about K h / H per step).
+SURFACE_TOL = 0.05
+# A law on the surface for at least this share of its rise rises as the surface does.
+ON_SURFACE = 0.75
+# The paper's claims (SPEC section 5), to set against what the FMUs show.
+PAPER_RISE = {"FuzzySMC": 0.47, "PDParallelSMC": 0.55, "SaturationSMC": 3.14}
+
+
+def start_values(name):
+    """The start value of every variable of FMU `name`, by variable name."""
+    md = read_model_description(str(cosim.fmu(name)))
+    out = {}
+    for v in md.modelVariables:
+        if v.start is not None:
+            out[v.name] = {"true": 1.0, "false": 0.0}.get(str(v.start).lower(), None)
+            if out[v.name] is None:
+                out[v.name] = float(v.start)
+    return out
+
+
+def axes(values, name):
+    """The three values name[1..3]; one number if they are equal."""
+    v = [values[f"{name}[{i}]"] for i in (1, 2, 3)]
+    return f"{v[0]:g}" if len(set(v)) == 1 else "(" + ", ".join(f"{x:g}" for x in v) + ")"
+
+
+def surface_during_rise(r, target):
+    """Mean over the axes of the fraction of the 10-90% rise spent with |S| < SURFACE_TOL
+    |S(0)|, and the latest axis' first time there."""
+    t, q, s = r["time"], r["q"], r["S"]
+    fractions, reached = [], []
+    for i in range(3):
+        f = (q[:, i] - q[0, i]) / (target[i] - q[0, i])
+        k10, k90 = np.argmax(f >= 0.1), np.argmax(f >= 0.9)
+        on = np.abs(s[:, i]) < SURFACE_TOL * abs(s[0, i])
+        fractions.append(float(np.mean(on[k10:k90 + 1])))
+        reached.append(float(t[np.argmax(on)]) if on.any() else float("nan"))
+    return float(np.mean(fractions)), float(np.max(reached))
+
+
+def pick(table, c, s, key):
+    return next(r[key] for r in table if r["controller"] == c and r["scenario"] == s)
+
+
+def monotone(values):
+    d = np.diff(values)
+    return "rises" if np.all(d > 0) else "falls" if np.all(d < 0) else "is not monotonic"
+
+
+def header(params):
+    plant = start_values("SphericalMotor")
+    ctrl = start_values("SMC")
+    q0 = [plant[f"q0[{i}]"] for i in (1, 2, 3)]
+    target = [ctrl[f"step_target[{i}]"] for i in (1, 2, 3)]
+    unc = cosim.SCENARIOS["uncertain"]
+    ia, ic = plant["Ia"], plant["Ic"]
+    return (f"{cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms, a step from q0 = ({', '.join(f'{x:.4g}' for x in q0)}) rad "
+            f"to ({', '.join(f'{x:.4g}' for x in target)}) rad at t = {ctrl['step_time']:g} s; scenarios: nominal "
+            f"(Ia = {ia:g}, Ic = {ic:g} kg.m^2) and uncertain (Ia = {unc['Ia']:g} ({100 * (unc['Ia'] / ia - 1):+.0f}%), "
+            f"Ic = {unc['Ic']:g} ({100 * (unc['Ic'] / ic - 1):+.0f}%), a disturbance of std "
+            f"{unc['disturbance_std']:g} N.m held {plant['disturbance_hold']:g} s); Gauss-Seidel fmpy master.")
+
+
+def rise_claims(runs, table, target, fuzzy_eq):
+    C = cosim.CONTROLLERS
+    lam = start_values("SMC")["lambda[1]"]
+    rise = {c: pick(table, c, "nominal", "rise_time_mean") for c in C}
+    surf = {c: surface_during_rise(runs[c, "nominal"], target) for c in C}
+    order = sorted(C, key=lambda c: rise[c])
+    paper = sorted(PAPER_RISE, key=PAPER_RISE.get)
+    measured = sorted(PAPER_RISE, key=lambda c: rise[c])
+    lines = ["- **Rise time.** Paper: fuzzy 0.47 s < PD-parallel 0.55 s < saturation 3.14 s. Measured "
+             "(nominal, mean of the axes): " + " < ".join(f"{c} {rise[c]:.3f} s" for c in order) +
+             f". Order of the paper's three: {' < '.join(measured)}. "
+             f"{'Agrees' if measured == paper else 'Disagrees'}."]
+    on = [c for c in C if surf[c][0] >= ON_SURFACE]
+    off = [c for c in C if surf[c][0] < ON_SURFACE]
+    predicted = math.log(9) / lam
+    if on:
+        spread = max(abs(rise[c] - predicted) for c in on)
+        lines.append(f"  On the sliding surface S = 0 the error decays as e' = -lambda e (lambda = {lam:g} 1/s, the "
+                     f"FMUs' start value): a 10-90% rise of ln(9)/lambda = {predicted:.3f} s. "
+                     + ", ".join(f"{c} is on the surface (|S| < {100 * SURFACE_TOL:g}% of |S(0)|) for {100 * surf[c][0]:.0f}% "
+                                 f"of its rise, reached by t = {surf[c][1]:.3f} s" for c in on)
+                     + f"; their rise times lie within {spread:.3f} s of ln(9)/lambda.")
+    fz = start_values("FuzzySMC")
+    for c in off:
+        what = f" (use_equivalent = {fz['use_equivalent']:g})" if c == "FuzzySMC" else ""
+        text = (f"  {c} is on the surface for only {100 * surf[c][0]:.0f}% of its rise{what}, so its rise time "
+                f"{rise[c]:.3f} s is not that of the surface ({rise[c] - predicted:+.3f} s from ln(9)/lambda).")
+        if c == "FuzzySMC" and fuzzy_eq:
+            text += (f" A run with use_equivalent = 1: on the surface for {100 * fuzzy_eq['surface']:.0f}% of its rise, "
+                     f"rise time {fuzzy_eq['rise']:.3f} s.")
+        lines.append(text)
+    sat = start_values("SaturationSMC")
+    if rise["SaturationSMC"] < 0.5 * PAPER_RISE["SaturationSMC"]:
+        lines.append(f"  The paper's 3.14 s for saturation does not appear with the FMUs' gains (K = {axes(sat, 'K')} N.m, "
+                     f"phi = {axes(sat, 'phi')} rad/s): measured {rise['SaturationSMC']:.3f} s.")
+    return lines
+
+
+def sweep_claims(sweep):
+    lines = []
+    for s in cosim.SCENARIOS:
+        rows = sorted((r for r in sweep if r["scenario"] == s), key=lambda r: r["phi"])
+        lo, hi = rows[0], rows[-1]
+        phis = [r["phi"] for r in rows]
+        lines.append(
+            f"  Boundary-layer sweep, {s} (`boundary_layer_sweep.png`), phi = {lo['phi']:g} to {hi['phi']:g} rad/s: "
+            f"chattering TV {monotone([r['chattering_tv'] for r in rows])} ({lo['chattering_tv']:.3g} to "
+            f"{hi['chattering_tv']:.3g} N.m/s), {LATE} {monotone([r['rms_error_late'] for r in rows])} "
+            f"({lo['rms_error_late']:.2e} to {hi['rms_error_late']:.2e} rad), rise time "
+            f"{monotone([r['rise_time_mean'] for r in rows])} ({lo['rise_time_mean']:.3f} to {hi['rise_time_mean']:.3f} s; "
+            f"slowest {max(r['rise_time_mean'] for r in rows):.3f} s at phi = "
+            f"{phis[int(np.argmax([r['rise_time_mean'] for r in rows]))]:g}).")
+    return lines
+
+
+def error_claims(table, sweep, ksweep):
+    C = cosim.CONTROLLERS
+    err = {(c, s): pick(table, c, s, "rms_error_late") for c in C for s in cosim.SCENARIOS}
+    best_nom = min(C, key=lambda c: err[c, "nominal"])
+    best_unc = min(C, key=lambda c: err[c, "uncertain"])
+    lines = [f"- **Error, nominal.** Paper: PD-parallel best. Measured: {best_nom} best "
+             f"({LATE} = {err[best_nom, 'nominal']:.2e} rad); "
+             + ", ".join(f"{c} {err[c, 'nominal']:.2e}" for c in C if c != best_nom) +
+             f". {'Agrees' if best_nom == 'PDParallelSMC' else 'Disagrees'}.",
+             f"- **Error, uncertain.** Paper: fuzzy best. Measured: {best_unc} best "
+             f"({LATE} = {err[best_unc, 'uncertain']:.2e} rad); "
+             + ", ".join(f"{c} {err[c, 'uncertain']:.2e}" for c in C if c != best_unc) +
+             f". {'Agrees' if best_unc == 'FuzzySMC' else 'Disagrees'}."]
+    ks = sorted(ksweep, key=lambda r: r["K"])
+    k_trend = monotone([r["rms_error_late"] for r in ks])
+    lines.append(f"  Switching-gain sweep of SMC, uncertain: {LATE} "
+                 + ", ".join(f"{r['rms_error_late']:.2e} at K = {r['K']:g}" for r in ks)
+                 + f" N.m (it {k_trend} with K; smallest at K = {min(ks, key=lambda r: r['rms_error_late'])['K']:g}); "
+                 "chattering TV " + ", ".join(f"{r['chattering_tv']:.0f}" for r in ks) + " N.m/s.")
+    unc = sorted((r for r in sweep if r["scenario"] == "uncertain"), key=lambda r: r["phi"])
+    phi_trend = monotone([r["rms_error_late"] for r in unc])
+    if best_unc == "SMC" and k_trend == "falls" and phi_trend == "rises":
+        lines.append("  So under uncertainty the error falls as the switching term acts harder (a larger K, a "
+                     "thinner boundary layer) and the chattering grows with it: SMC's unsmoothed switching gives the "
+                     "smallest error and the most chattering.")
+    return lines
+
+
+def orchestration_table(orch):
+    lines = [f"Whole {cosim.STOP:g}-s runs, max |q| difference [rad]: the container FMU against the master "
+             "(Gauss-Seidel), the SSP run by fmpy.ssp against the master on fmpy.ssp's schedule (Jacobi: every "
+             "component steps on the previous round's values, starting from 0), and the two schedules "
+             "against each other.", "",
+             "| controller | scenario | container vs master | SSP vs master (Jacobi) | Jacobi vs Gauss-Seidel |",
+             "|---|---|---|---|---|"]
+    for o in orch:
+        lines.append(f"| {o['controller']} | {o['scenario']} | {o['container_vs_master']:.1e} | "
+                     f"{o['ssp_vs_jacobi_master']:.1e} | {o['jacobi_vs_gauss_seidel']:.1e} |")
+    return lines
+
+
+def claims(runs, table, sweep, ksweep, fuzzy_eq, target):
+    C = cosim.CONTROLLERS
+    tv = {(c, s): pick(table, c, s, "chattering_tv") for c in C for s in cosim.SCENARIOS}
+    most = max(C, key=lambda c: tv[c, "nominal"])
+    smooth = sorted(C, key=lambda c: tv[c, "nominal"])
+    lines = [f"- **Chattering.** Paper: SMC chatters. Measured: {most} chatters most "
+             f"(torque total variation {tv[most, 'nominal']:.0f} N.m/s nominal, {tv[most, 'uncertain']:.0f} uncertain), "
+             f"then " + ", ".join(f"{c} {tv[c, 'nominal']:.1f}" for c in reversed(smooth[:-1])) +
+             f" N.m/s. {'Agrees' if most == 'SMC' else 'Disagrees'}."]
+    lines += rise_claims(runs, table, target, fuzzy_eq)
+    lines += sweep_claims(sweep)
+    lines += error_claims(table, sweep, ksweep)
+    return lines
+
+
+def write(results, runs, table, md_table, sweep, ksweep, fuzzy_eq, orch, target):
+    said = claims(runs, table, sweep, ksweep, fuzzy_eq, target)
+    lines = ["# Chattering comparison: what the FMUs show", "",
+             "Generated by the main job (`./scripts/run.sh`) from the measured metrics; " + header(None), "",
+             md_table, "", "## Against the paper's claims", ""] + said
+    lines += ["", "## The orchestrations agree", ""] + orchestration_table(orch)
+    lines += ["", "Figures: `tracking.png`, `torque_nominal.png`, `torque_uncertain.png`, `sliding_surface.png`, "
+              "`comparison_bars.png`, `boundary_layer_sweep.png`. Traces: `traces/<controller>_<scenario>.csv`.", ""]
+    (results / "summary.md").write_text("\n".join(lines))
+    readme.replace_block("study", "\n".join(
+        ["Generated by the main job from its runs (also in `results/summary.md`): " + header(None), "",
+         md_table, "", "![chattering, error and rise time per controller](results/comparison_bars.png)", ""] + said))
