@@ -165,22 +165,58 @@ fn row(md: &str, first: &str) -> Vec<f64> {
 /// Each performance target against what this run measured.
 fn targets_met(md: &str) -> Vec<String> {
     let verdict = |ok: bool| if ok { "met" } else { "NOT met" };
-    let mut out = vec!["| target | measured | limit | verdict |".to_string(), "|---|---|---|---|".to_string()];
+    let mut out = vec![
+        "| target | measured | limit | verdict |".to_string(),
+        "|---|---|---|---|".to_string(),
+    ];
     let mut push = |what: &str, x: f64, unit: &str, limit: f64| {
-        out.push(format!("| {what} | {x:.2} {unit} | {limit} {unit} | {} |", verdict(x <= limit)));
+        out.push(format!(
+            "| {what} | {x:.2} {unit} | {limit} {unit} | {} |",
+            verdict(x <= limit)
+        ));
     };
-    push("plant fmi2DoStep, h = 1 ms", row(md, "SphericalMotor |")[0], "ns", 1000.0);
+    push(
+        "plant fmi2DoStep, h = 1 ms",
+        row(md, "SphericalMotor |")[0],
+        "ns",
+        1000.0,
+    );
     for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
-        push(&format!("{c} fmi2DoStep"), row(md, &format!("{c} |"))[0], "ns", 100.0);
+        push(
+            &format!("{c} fmi2DoStep"),
+            row(md, &format!("{c} |"))[0],
+            "ns",
+            100.0,
+        );
     }
-    push("FuzzySMC set inputs + get outputs + doStep", row(md, "FuzzySMC |")[1], "ns", 1000.0);
+    push(
+        "FuzzySMC set inputs + get outputs + doStep",
+        row(md, "FuzzySMC |")[1],
+        "ns",
+        1000.0,
+    );
     for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
-        push(&format!("closed loop with {c}, 8 s at 1 ms"), row(md, &format!("SphericalMotor + {c} |"))[0], "ms", 15.0);
+        push(
+            &format!("closed loop with {c}, 8 s at 1 ms"),
+            row(md, &format!("SphericalMotor + {c} |"))[0],
+            "ms",
+            15.0,
+        );
     }
-    push("handle check per call", row(md, "registry lookup")[0], "ns", 5.0);
-    let per_step: Vec<f64> = [1000, 2000, 4000, 8000, 16000].iter().map(|n| row(md, &format!("{n} steps |"))[0]).collect();
+    push(
+        "handle check per call",
+        row(md, "registry lookup")[0],
+        "ns",
+        5.0,
+    );
+    let per_step: Vec<f64> = [1000, 2000, 4000, 8000, 16000]
+        .iter()
+        .map(|n| row(md, &format!("{n} steps |"))[0])
+        .collect();
     let spread = |v: &[f64]| {
-        let (lo, hi) = v.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
         100.0 * (hi / lo - 1.0)
     };
     out.push(String::new());
@@ -188,7 +224,10 @@ fn targets_met(md: &str) -> Vec<String> {
         "Cost per step of the closed loop from 1,000 to 16,000 steps: within {:.0}% (linear in the number of steps).",
         spread(&per_step)
     ));
-    let per_instance: Vec<f64> = [1, 10, 100, 1000].iter().map(|n| row(md, &format!("{n} instances |"))[0]).collect();
+    let per_instance: Vec<f64> = [1, 10, 100, 1000]
+        .iter()
+        .map(|n| row(md, &format!("{n} instances |"))[0])
+        .collect();
     out.push(format!(
         "Cost per instance-step from 1 to 1,000 plant instances: within {:.0}%.",
         spread(&per_instance)
@@ -320,8 +359,12 @@ fn main() {
     line("| handle check | ns |".into());
     line("|---|---|".into());
     let (lookup, cheapest) = handle_check(&benches[1]);
-    line(format!("| registry lookup of a live handle (the check every call makes) | {lookup:.2} |"));
-    line(format!("| cheapest call, fmi2GetReal of 0 values through dlsym (SMC) | {cheapest:.2} |"));
+    line(format!(
+        "| registry lookup of a live handle (the check every call makes) | {lookup:.2} |"
+    ));
+    line(format!(
+        "| cheapest call, fmi2GetReal of 0 values through dlsym (SMC) | {cheapest:.2} |"
+    ));
     line(String::new());
     line(format!(
         "The handle check is {:.0}% of the cheapest call.",

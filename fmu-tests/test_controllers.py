@@ -3,6 +3,7 @@ of the Mamdani engine (controller_reference.py)."""
 
 import itertools
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -37,7 +38,8 @@ def test_fmpy_validation_finds_no_problem(name):
 
 
 def cases(law):
-    rng = np.random.default_rng(abs(hash(law)) % 2**32)
+    # A seed fixed per law (str hash() is salted per process): the cases replay exactly.
+    rng = np.random.default_rng(zlib.crc32(law.encode()))
     gains = [dict(ref.DEFAULTS),
              dict(ref.DEFAULTS, **{"lambda": [2.0, 7.5, 3.0], "K": [0.4, 1.3, 2.0], "phi": [0.05, 0.3, 2.0],
                                    "Ka": [0.0, 0.3, 0.05], "Kb": [0.5, 0.1, 1.0], "Kf": [1.5, 0.2, 0.9],

@@ -49,8 +49,13 @@ pub fn deserialize_refuses_truncated_flipped_foreign_and_random_buffers() {
             failure_persistence: None,
             ..ProptestConfig::default()
         };
-        // A runner per property: a runner counts its cases across runs.
-        let runner = || proptest::test_runner::TestRunner::new(config.clone());
+        // A runner per property (a runner counts its cases across runs), each from the
+        // same fixed seed: the cases replay exactly.
+        let runner = || {
+            use proptest::test_runner::{TestRng, TestRunner};
+            let rng = TestRng::deterministic_rng(config.rng_algorithm);
+            TestRunner::new_with_rng(config.clone(), rng)
+        };
         runner()
             .run(&(0..len), |cut| {
                 count_case();

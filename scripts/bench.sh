@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Runs the C-ABI benchmark (cargo bench) on freshly packaged FMUs, keeps its tables in
+# results/bench.md and rewrites README.md's performance block with them.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+cargo run --release --bin package
+cargo bench --bench fmu_abi
+cp target/bench-results.md results/bench.md
+python3 scripts/readme.py bench results/bench.md
+echo "wrote results/bench.md and README.md's performance block"
