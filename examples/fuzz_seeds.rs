@@ -3,6 +3,9 @@
 //!
 //!     cargo run --release --example fuzz_seeds
 
+#[path = "../tests/common/dl.rs"]
+mod dl;
+
 use smc_fmu::fmi::ffi::*;
 use std::ffi::{c_void, CString};
 use std::path::Path;
@@ -17,17 +20,7 @@ unsafe extern "C" fn quiet(
 }
 
 fn state_bytes(guid: &str, initialize: bool) -> Vec<u8> {
-    type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
-    type Variadic =
-        unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    let cb = fmi2CallbackFunctions {
-        // SAFETY: the FMU passes no variadic arguments.
-        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(quiet as Fixed) }),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = dl::callbacks_with(quiet, std::ptr::null_mut());
     let guid = CString::new(guid).unwrap();
     unsafe {
         let c = fmi2Instantiate(

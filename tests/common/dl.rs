@@ -81,8 +81,12 @@ pub struct Fmu {
     dir: PathBuf,
 }
 
+/// Where the packaged FMUs are: target/fmu, or $SMC_FMU_DIR (to run the suites against
+/// FMUs built elsewhere, e.g. an older version).
 pub fn fmu_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu")
+    std::env::var_os("SMC_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu"))
 }
 
 fn extract(fmu: &Path, dir: &Path) -> String {
