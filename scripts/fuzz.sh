@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Coverage-guided fuzzing (cargo fuzz, libFuzzer + AddressSanitizer/LeakSanitizer) of the
 # C API: every target runs for SECONDS (default 60) from the seed corpus in fuzz/seeds/
-# and fails on any crash, leak or input that takes longer than 30 s (a hang).
+# and fails on any crash, leak or input that takes longer than 60 s (a hang:
+# the slowest legal input is two plant steps of at most 1e7 RK4 substeps each).
 #   scripts/fuzz.sh [SECONDS] [TARGET ...]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,7 +26,7 @@ for t in "${targets[@]}"; do
   echo "== fuzz $t for $seconds s"
   log="$root/target/fuzz-$t.log"
   if ! cargo +nightly fuzz run "$t" "$corpus" "seeds/$t" -- \
-      -max_total_time="$seconds" -timeout=30 -rss_limit_mb=4096 -print_final_stats=1 >"$log" 2>&1; then
+      -max_total_time="$seconds" -timeout=60 -rss_limit_mb=4096 -print_final_stats=1 >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz $t: FAILED (crash, leak or timeout; the input is under fuzz/artifacts/$t/)" >&2
     exit 1

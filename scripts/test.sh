@@ -16,7 +16,9 @@ echo "== packaging the FMUs"
 cargo run --release --bin package
 echo "== cargo test"
 rm -f target/hostile-summary.txt
-cargo test --release
+# Backstop time limits: the suites limit their own cases (the hostile runner per case and
+# per group, libFuzzer per input); a hang anywhere else still ends the run.
+timeout 1800 cargo test --release
 echo "== hostile-importer summary"
 cat target/hostile-summary.txt
 echo "== valgrind memcheck"
@@ -24,4 +26,4 @@ echo "== valgrind memcheck"
 echo "== fuzzing the C API (cargo fuzz, 60 s per target)"
 ./scripts/fuzz.sh 60
 echo "== pytest fmu-tests"
-"$PY" -m pytest fmu-tests -q
+timeout 1800 "$PY" -m pytest fmu-tests -q

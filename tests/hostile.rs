@@ -56,6 +56,10 @@ const GROUPS: &[(&str, fn())] = &[
         handles::libraries_loaded_global_know_their_own_name,
     ),
     (
+        "full handle tables",
+        handles::full_handle_tables_refuse_with_a_message,
+    ),
+    (
         "threads",
         threads::eight_threads_give_the_single_threaded_results,
     ),

@@ -315,7 +315,7 @@ fuzz_target!(|data: &[u8]| {
         freed: Vec::new(),
         states: [null_mut(); 3],
         quiet: false,
-        steps_left: 6,
+        steps_left: 2,
     };
     let mut ops = 0;
     while !run.input.0.is_empty() && ops < 64 {

@@ -6,7 +6,7 @@ use crate::standard::*;
 use crate::support::*;
 use smc_fmu::fmi::ffi::*;
 use std::ffi::CString;
-use std::ptr::null;
+use std::ptr::{null, null_mut};
 
 pub fn each_library_instantiates_only_its_own_model() {
     own_model_only(libc::RTLD_NOW | libc::RTLD_LOCAL);
@@ -130,5 +130,57 @@ pub fn stale_instance_handles_are_refused() {
                 });
             }
         }
+    }
+}
+
+/// The handle tables are finite: instantiating past their size is refused (NULL, with a
+/// message), not a crash, and freeing makes room again. The same for FMU states.
+pub fn full_handle_tables_refuse_with_a_message() {
+    let f = Fmu::load("SMC");
+    let a = &f.api;
+    let log: Box<Log> = Box::default();
+    let cb = callbacks(&log);
+    let mut live = Vec::new();
+    unsafe {
+        loop {
+            let c = f.instantiate(&cb);
+            if c.is_null() {
+                break;
+            }
+            live.push(c);
+            assert!(live.len() <= 1 << 20, "no limit");
+        }
+        let refused = log
+            .borrow()
+            .last()
+            .map(|m| m.text.clone())
+            .unwrap_or_default();
+        check(
+            live.len() == 1 << 14 && refused.contains("instances of this FMU are alive"),
+            || format!("{} instances, then: {refused}", live.len()),
+        );
+        (a.fmi2FreeInstance)(live.pop().unwrap());
+        let c = f.instantiate(&cb);
+        check(!c.is_null(), || "no room after a free".into());
+        live.push(c);
+        for c in live.drain(..) {
+            (a.fmi2FreeInstance)(c);
+        }
+        let i = Inst::new(&f);
+        let mut states = Vec::new();
+        loop {
+            let mut s = null_mut();
+            if (a.fmi2GetFMUstate)(i.c, &mut s) != fmi2OK {
+                break;
+            }
+            states.push(s);
+            assert!(states.len() <= 1 << 20, "no limit");
+        }
+        let e = i.errors();
+        check(
+            states.len() == 1 << 16 && e.last().is_some_and(|m| m.contains("FMU states are alive")),
+            || format!("{} states, then {e:?}", states.len()),
+        );
+        // Freeing the instance frees all of its states (LeakSanitizer and valgrind see the rest).
     }
 }
