@@ -223,14 +223,20 @@ impl<L: Law> Model for Controller<L> {
     }
 
     fn restore(&mut self, data: &[f64]) -> Result<(), String> {
-        if data.len() != 7
-            || data.iter().any(|x| !x.is_finite())
-            || !(data[6] == 0.0 || data[6] == 1.0)
-        {
+        if data.len() != 7 {
             return Err(format!(
-                "expected 7 finite controller state values, got {}",
+                "expected 7 controller state values (integral, hold, started), got {}",
                 data.len()
             ));
+        }
+        if let Some(i) = data.iter().position(|x| !x.is_finite()) {
+            return Err(format!(
+                "controller state value {i} is {}, not a finite number",
+                data[i]
+            ));
+        }
+        if !(data[6] == 0.0 || data[6] == 1.0) {
+            return Err(format!("the started flag is {}, not 0 or 1", data[6]));
         }
         self.integral = Vector3::from_column_slice(&data[0..3]);
         self.hold = Vector3::from_column_slice(&data[3..6]);

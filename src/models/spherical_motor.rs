@@ -166,10 +166,16 @@ impl Model for SphericalMotor {
     }
 
     fn restore(&mut self, data: &[f64]) -> Result<(), String> {
-        if data.len() != 6 || data.iter().any(|x| !x.is_finite()) {
+        if data.len() != 6 {
             return Err(format!(
-                "expected 6 finite state values, got {}",
+                "expected 6 state values (q, dq), got {}",
                 data.len()
+            ));
+        }
+        if let Some(i) = data.iter().position(|x| !x.is_finite()) {
+            return Err(format!(
+                "state value {i} is {}, not a finite number",
+                data[i]
             ));
         }
         self.q = Vector3::from_column_slice(&data[..3]);
