@@ -4,6 +4,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+source scripts/venv.sh
+source scripts/toolchains.sh build
 cargo run --release --bin package
 cargo bench --bench fmu_abi
 cp target/bench-results.md results/bench.md

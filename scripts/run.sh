@@ -4,6 +4,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 source scripts/venv.sh
+source scripts/toolchains.sh build
 echo "== packaging the FMUs"
 cargo run --release --bin package
 echo "== running the study"

@@ -5,6 +5,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 source scripts/venv.sh
+source scripts/toolchains.sh test
 # The importer test uses the `fmi` crate, whose bindings are made by bindgen: libclang.
 if ! ldconfig -p | grep -q 'libclang[-.0-9]*\.so'; then
   echo "== installing libclang-dev (for bindgen)"

@@ -1,4 +1,5 @@
-//! Platform code: where this shared library was loaded from.
+//! Platform code: where this shared library was loaded from (dladdr on unix,
+//! GetModuleHandleExW + GetModuleFileNameW on Windows).
 
 use std::path::PathBuf;
 
@@ -23,7 +24,36 @@ pub fn library_path() -> Option<PathBuf> {
     Some(PathBuf::from(std::ffi::OsStr::from_bytes(name.to_bytes())))
 }
 
-#[cfg(not(unix))]
+/// The file this DLL was loaded from: the module that contains ANCHOR, its file name.
+#[cfg(windows)]
+pub fn library_path() -> Option<PathBuf> {
+    use std::ffi::c_void;
+    use std::os::windows::ffi::OsStringExt;
+    type Hmodule = *mut c_void;
+    const FROM_ADDRESS: u32 = 0x4; // GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS
+    const UNCHANGED_REFCOUNT: u32 = 0x2; // GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT
+    #[link(name = "kernel32")]
+    extern "system" {
+        fn GetModuleHandleExW(flags: u32, name: *const u16, module: *mut Hmodule) -> i32;
+        fn GetModuleFileNameW(module: Hmodule, name: *mut u16, size: u32) -> u32;
+    }
+    let mut module: Hmodule = std::ptr::null_mut();
+    let addr = std::ptr::addr_of!(ANCHOR) as *const u16;
+    // SAFETY: with FROM_ADDRESS the name argument is an address inside this module; the
+    // handle is not reference-counted (UNCHANGED_REFCOUNT), so nothing is to be released.
+    if unsafe { GetModuleHandleExW(FROM_ADDRESS | UNCHANGED_REFCOUNT, addr, &mut module) } == 0 {
+        return None;
+    }
+    let mut buf = vec![0u16; 32768]; // the longest path Windows allows
+                                     // SAFETY: the buffer holds `buf.len()` u16s; the call writes at most that many.
+    let n = unsafe { GetModuleFileNameW(module, buf.as_mut_ptr(), buf.len() as u32) } as usize;
+    if n == 0 || n >= buf.len() {
+        return None;
+    }
+    Some(PathBuf::from(std::ffi::OsString::from_wide(&buf[..n])))
+}
+
+#[cfg(not(any(unix, windows)))]
 pub fn library_path() -> Option<PathBuf> {
     None
 }

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The cross toolchains the packager needs (sourced after venv.sh by run.sh and test.sh):
+# Debian's rustc-web with its std source and mingw-w64 for win64, and cargo-zigbuild with
+# zig (PyPI, in .venv) for linux64 against glibc 2.17. With the argument "test", also
+# Wine, which runs the win64 build in the tests. Argument: build or test.
+missing=()
+wanted=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64)
+[ "${1:-}" = test ] && wanted+=(wine64)
+for p in "${wanted[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "== installing ${missing[*]}"
+  sudo=""; [ "$(id -u)" = 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+# cargo-zigbuild and `python3 -m ziglang` from the venv.
+PATH="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/.venv/bin:$PATH"
+export PATH
