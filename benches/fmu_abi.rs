@@ -121,6 +121,51 @@ fn closed_loop(plant: &Bench, ctrl: &Bench, n: usize) {
     }
 }
 
+/// fmi2DoStep of the plant and the full step of SMC, on the library in the FMUs (built
+/// against glibc 2.17 by cargo-zigbuild) and on the host's own build of the same source
+/// (target/release/libsmc_fmu.so), repetitions interleaved.
+fn builds_compared() -> Vec<(&'static str, &'static str, f64, f64)> {
+    let native = dl::fmu_dir()
+        .parent()
+        .unwrap()
+        .join("release/libsmc_fmu.so");
+    let mut out = Vec::new();
+    for id in ["SphericalMotor", "SMC"] {
+        let libs = [dl::Fmu::load(id), dl::Fmu::load_replaced(id, &native)];
+        let inputs = of_causality(id, Causality::Input);
+        let outputs = of_causality(id, Causality::Output);
+        let xin: Vec<f64> = (0..inputs.len()).map(|k| 0.3 + 0.01 * k as f64).collect();
+        let steps = 20_000;
+        let mut best_of = [f64::INFINITY; 2];
+        for _ in 0..7 {
+            for (k, f) in libs.iter().enumerate() {
+                let b = Bench::new(f);
+                let a = &f.api;
+                let c = b.instance(&[]);
+                let mut xout = vec![0.0f64; outputs.len()];
+                let ns = best(1, steps, || unsafe {
+                    for k in 0..steps {
+                        if id != "SphericalMotor" {
+                            (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
+                            (a.fmi2GetReal)(c, outputs.as_ptr(), outputs.len(), xout.as_mut_ptr());
+                        }
+                        (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
+                    }
+                });
+                unsafe { (a.fmi2FreeInstance)(c) };
+                best_of[k] = best_of[k].min(ns);
+            }
+        }
+        let what = if id == "SphericalMotor" {
+            "fmi2DoStep"
+        } else {
+            "set + get + doStep"
+        };
+        out.push((id, what, best_of[0], best_of[1]));
+    }
+    out
+}
+
 /// The registry lookup alone (as every exported call makes it), and the cheapest call.
 fn handle_check(b: &Bench) -> (f64, f64) {
     use smc_fmu::fmi::handles::Registry;
@@ -355,6 +400,13 @@ fn main() {
             .for_each(|c| unsafe { (a.fmi2FreeInstance)(c) });
         line(format!("| {count} instances | {ns:.0} |"));
     }
+    line(String::new());
+    line("| portable linux64 build (in the FMUs) vs a native build | portable [ns] | native [ns] | portable / native |".into());
+    line("|---|---|---|---|".into());
+    for (id, what, p, n) in builds_compared() {
+        line(format!("| {id} {what} | {p:.0} | {n:.0} | {:.3} |", p / n));
+    }
+
     line(String::new());
     line("| handle check | ns |".into());
     line("|---|---|".into());

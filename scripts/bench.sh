@@ -7,6 +7,7 @@ cd "$root"
 source scripts/venv.sh
 source scripts/toolchains.sh build
 cargo run --release --bin package
+cargo build --release --lib # the native build, compared with the portable one in the FMUs
 cargo bench --bench fmu_abi
 cp target/bench-results.md results/bench.md
 python3 scripts/readme.py bench results/bench.md

@@ -120,12 +120,24 @@ impl Fmu {
 
     /// `load` with the given dlopen flags (some importers use RTLD_GLOBAL).
     pub fn load_with(id: &str, flags: libc::c_int) -> Fmu {
+        Fmu::load_from(id, flags, None)
+    }
+
+    /// `load`, with the FMU's linux64 library replaced by `library` (another build).
+    pub fn load_replaced(id: &str, library: &Path) -> Fmu {
+        Fmu::load_from(id, libc::RTLD_NOW | libc::RTLD_LOCAL, Some(library))
+    }
+
+    fn load_from(id: &str, flags: libc::c_int, library: Option<&Path>) -> Fmu {
         static LOADS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let n = LOADS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!("smc-fmu-{id}-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let xml = extract(&fmu_dir().join(format!("{id}.fmu")), &dir);
         let so = dir.join(format!("binaries/linux64/{id}.so"));
+        if let Some(lib) = library {
+            std::fs::copy(lib, &so).unwrap();
+        }
         let path = CString::new(so.to_str().unwrap()).unwrap();
         let handle = unsafe { libc::dlopen(path.as_ptr(), flags) };
         assert!(!handle.is_null(), "dlopen {}", so.display());
