@@ -117,6 +117,7 @@ pub fn acceleration(
 }
 
 /// `acceleration` at beta with s = sin beta, c = cos beta already known.
+#[inline]
 pub fn acceleration_sc(
     m: Inertia,
     beta: f64,
@@ -143,6 +144,7 @@ pub fn acceleration_sc(
 /// (sin, cos) of beta + d from (sin beta, cos beta): by the addition theorem with the
 /// Taylor series of sin d and cos d (truncation below 1e-17 for |d| < 0.01), which is
 /// much cheaper than a new sin_cos; larger d calls sin_cos.
+#[inline]
 pub fn sin_cos_shifted(beta: f64, s: f64, c: f64, d: f64) -> (f64, f64) {
     if d.abs() >= 0.01 {
         return (beta + d).sin_cos();

@@ -44,6 +44,44 @@ impl From<Singular> for SubstepError {
     }
 }
 
+/// Whether beta + d (sin = `sd`) is on the side of beta (sin = `s`) and less than pi away;
+/// false for a NaN d.
+#[inline(always)]
+fn on_side(s: f64, d: f64, sd: f64) -> bool {
+    d.abs() < std::f64::consts::PI && sd * s > 0.0
+}
+
+/// Why beta + d is not on the side of beta.
+#[cold]
+fn off_side(b: f64, d: f64) -> SubstepError {
+    if d.is_nan() || d.abs() >= std::f64::consts::PI {
+        SubstepError::TooFar { moved: d }
+    } else {
+        SubstepError::Singular(Singular {
+            beta: b + d,
+            from: Some(b),
+        })
+    }
+}
+
+/// The acceleration at an RK4 stage, beta + d, with rates `v`.
+#[inline(always)]
+fn stage(
+    m: Inertia,
+    b: f64,
+    s: f64,
+    c: f64,
+    d: f64,
+    v: &Vector3<f64>,
+    f: &Vector3<f64>,
+) -> Result<Vector3<f64>, SubstepError> {
+    let (sd, cd) = dynamics::sin_cos_shifted(b, s, c, d);
+    if !on_side(s, d, sd) {
+        return Err(off_side(b, d));
+    }
+    Ok(dynamics::acceleration_sc(m, b + d, sd, cd, v, f)?)
+}
+
 /// One classic RK4 step of the state (q, dq) with constant generalized force `f`. The
 /// stages' sin/cos of beta come from the first one's by a small shift. A stage or the end
 /// on the other side of a multiple of pi (sin beta of the other sign) is the singularity
@@ -58,25 +96,7 @@ pub fn rk4(
     let h2 = 0.5 * dt;
     let b = q[1];
     let (s, c) = b.sin_cos();
-    // (sin, cos) at beta + d, refusing a move of pi or more and a change of side.
-    let at = |d: f64| {
-        if d.is_nan() || d.abs() >= std::f64::consts::PI {
-            return Err(SubstepError::TooFar { moved: d });
-        }
-        let (sd, cd) = dynamics::sin_cos_shifted(b, s, c, d);
-        if sd * s > 0.0 {
-            Ok((sd, cd))
-        } else {
-            Err(SubstepError::Singular(Singular {
-                beta: b + d,
-                from: Some(b),
-            }))
-        }
-    };
-    let stage = |d: f64, v: &Vector3<f64>| {
-        let (sd, cd) = at(d)?;
-        Ok::<_, SubstepError>(dynamics::acceleration_sc(m, b + d, sd, cd, v, f)?)
-    };
+    let stage = |d: f64, v: &Vector3<f64>| stage(m, b, s, c, d, v, f);
     let a1 = dynamics::acceleration_sc(m, b, s, c, dq, f)?;
     let (q2, v2) = (q + dq * h2, dq + a1 * h2);
     let a2 = stage(q2[1] - b, &v2)?;
@@ -86,12 +106,17 @@ pub fn rk4(
     let a4 = stage(q4[1] - b, &v4)?;
     let s6 = dt / 6.0;
     let q_end = q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * s6;
+    // No sign test at the end: |d_end| <= MAX_MOVE |sin beta| < |sin beta|, and the
+    // nearest multiple of pi is asin(|sin beta|) >= |sin beta| away, so an accepted end
+    // cannot have crossed one.
     let d_end = q_end[1] - b;
-    at(d_end)?;
     let dq_end = dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * s6;
-    let finite = q_end.iter().chain(dq_end.iter()).all(|x| x.is_finite());
-    let turns = (q_end - q).amax();
-    if !finite || d_end.abs() > MAX_MOVE * s.abs() || turns > MAX_TURN {
+    // Plain arithmetic on the six numbers (this runs every substep): NaN and infinities
+    // fail every comparison below or make the sum NaN.
+    let finite = (q_end.sum() + dq_end.sum()) * 0.0 == 0.0;
+    let d = q_end - q;
+    let turns = d[0].abs().max(d[1].abs()).max(d[2].abs());
+    if !(finite && d_end.abs() <= MAX_MOVE * s.abs() && turns <= MAX_TURN) {
         return Err(SubstepError::TooFar { moved: d_end });
     }
     Ok((q_end, dq_end))
@@ -137,6 +162,7 @@ impl Failure {
 
 /// Advances (q, dq) over `dt`: one RK4 substep where it is accepted, else halving
 /// substeps (and doubling them again) until `dt` is covered.
+#[inline]
 pub fn advance(
     m: Inertia,
     q: &mut Vector3<f64>,
