@@ -127,8 +127,9 @@ static void expect(int ok, const char *what) {
 /* FMU states and stale handles on this platform's build: a state taken at time t, the
  * step repeated from it (directly and through its serialized bytes) gives the same
  * outputs bit for bit; a freed instance handle and a freed state are refused
- * (fmi2Error), a double free is harmless. */
-static void check_states_and_handles(Fmu *f, const ValueReference *out, double t, double h, const Callbacks *cb) {
+ * (fmi2Error), a double free is harmless, and another model's GUID is refused. */
+static void check_states_and_handles(Fmu *f, const ValueReference *out, double t, double h, const Callbacks *cb,
+                                     const char *other_guid) {
     State s = NULL, back = NULL;
     double a[6], b[6], c[6];
     size_t n = 0;
@@ -155,6 +156,10 @@ static void check_states_and_handles(Fmu *f, const ValueReference *out, double t
     Component old = f->c;
     f->c = f->instantiate("second", 1, NULL, NULL, cb, 0, 0);
     expect(f->c == NULL, "a NULL GUID is refused");
+    /* The library knows its own file name (dladdr / GetModuleFileNameW): inside the
+     * plant's FMU it refuses the controller's GUID. */
+    f->c = f->instantiate("other", 1, other_guid, NULL, cb, 0, 0);
+    expect(f->c == NULL, "another model's GUID is refused");
     f->release(old);
     expect(f->step(old, t, h, 0) == 3, "a freed instance handle is refused");
     f->release(old); /* double free: a no-op */
@@ -220,7 +225,7 @@ int main(int argc, char **argv) {
     fclose(out);
     check(ctrl.terminate(ctrl.c), "fmi2Terminate (controller)");
     ctrl.release(ctrl.c);
-    check_states_and_handles(&plant, p_out, steps * h, h, &cb);
+    check_states_and_handles(&plant, p_out, steps * h, h, &cb, ctrl_guid);
     if (!failures) printf("closed loop, states and handles: ok\n");
     return failures ? 1 : 0;
 }
