@@ -3,7 +3,14 @@
 #[path = "../tests/common/dl.rs"]
 mod dl;
 use smc_fmu::fmi::ffi::*;
-unsafe extern "C" fn quiet(_: *mut std::ffi::c_void, _: fmi2String, _: fmi2Status, _: fmi2String, _: fmi2String) {}
+unsafe extern "C" fn quiet(
+    _: *mut std::ffi::c_void,
+    _: fmi2String,
+    _: fmi2Status,
+    _: fmi2String,
+    _: fmi2String,
+) {
+}
 fn main() {
     let f = dl::Fmu::load("SphericalMotor");
     let cb = dl::callbacks_with(quiet, std::ptr::null_mut());

@@ -37,7 +37,11 @@ fn steps_do_not_allocate() {
     COUNTED.with(|c| c.set(true));
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     drop(std::hint::black_box(Box::new(1u8)));
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), before + 1, "the counter counts");
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::Relaxed),
+        before + 1,
+        "the counter counts"
+    );
     for entry in &smc_fmu::models::MODELS {
         let info = (entry.info)();
         let reals = |c: Causality| -> Vec<u32> {

@@ -72,7 +72,10 @@ impl Platform {
         eprintln!("== building the {self:?} library");
         let start = std::time::Instant::now();
         let status = cmd.status()?;
-        eprintln!("== {self:?} library built in {:.1} s", start.elapsed().as_secs_f64());
+        eprintln!(
+            "== {self:?} library built in {:.1} s",
+            start.elapsed().as_secs_f64()
+        );
         if !status.success() || !lib.is_file() {
             return Err(format!("building {} failed ({status})", lib.display()).into());
         }
