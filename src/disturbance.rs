@@ -19,10 +19,11 @@ pub fn uniform(seed: u64, m: u64) -> f64 {
 }
 
 /// Standard normal n(k, axis) by Box-Muller, axis 0..3, from outputs 2j and 2j+1, j = 3k + axis.
+/// The indices are taken modulo 2^64, as splitmix64's own arithmetic is.
 pub fn normal(seed: u64, k: u64, axis: u64) -> f64 {
-    let j = 3 * k + axis;
-    let u1 = uniform(seed, 2 * j);
-    let u2 = uniform(seed, 2 * j + 1);
+    let j = k.wrapping_mul(3).wrapping_add(axis);
+    let u1 = uniform(seed, j.wrapping_mul(2));
+    let u2 = uniform(seed, j.wrapping_mul(2).wrapping_add(1));
     (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
 }
 

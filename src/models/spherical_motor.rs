@@ -91,6 +91,9 @@ impl Model for SphericalMotor {
         }
         vars.set_vec3(v::SHAFT, &r.column(2).into_owned());
         let d = disturbance(vars);
+        if let Some(why) = d.unresolved(time) {
+            return Err(why);
+        }
         vars.set_vec3(v::TAU_DIST, &d.value(d.interval(time)));
         let energy = dynamics::kinetic_energy(m, &self.q, &self.dq);
         if !energy.is_finite() {
@@ -272,6 +275,18 @@ mod tests {
         );
         let r = m.step(&mut vars, 0.0, 1e-3);
         assert!(matches!(r, StepResult::Failed(_)), "{r:?}");
+    }
+
+    #[test]
+    fn unresolved_hold_intervals_are_refused_for_outputs_too() {
+        // Found by the api_sequence fuzzer: at t / hold beyond 2^40 the interval index
+        // saturated and 3 k overflowed; now the outputs are refused as the step is.
+        let mut vars = Vars::new(SphericalMotor::info());
+        vars.set(v::DISTURBANCE_STD, 0.3);
+        let mut m = SphericalMotor::new();
+        let e = m.initialize(&mut vars, 1e300).unwrap_err();
+        assert!(e.contains("2^40"), "{e}");
+        assert!(m.initialize(&mut vars, 1e3).is_ok());
     }
 
     #[test]

@@ -258,7 +258,19 @@ pub fn every_call_returns_at_extreme_times_and_steps() {
                                     fmi2OK
                                 );
                             }
-                            assert_eq!((a.fmi2ExitInitializationMode)(i.c), fmi2OK);
+                            // With the disturbance on, a start time whose hold intervals
+                            // are not resolved (t / hold >= 2^40) is refused already here.
+                            let x = t0.abs() / hold;
+                            let unresolved = std > 0.0 && (x.is_nan() || x >= 2f64.powi(40));
+                            let x = (a.fmi2ExitInitializationMode)(i.c);
+                            if unresolved {
+                                let e = i.errors();
+                                if x != fmi2Error || e.len() != 1 || !e[0].contains("2^40") {
+                                    wrong.push(format!("{w}: exit initialization: {x} {e:?}"));
+                                }
+                                return wrong;
+                            }
+                            assert_eq!(x, fmi2OK);
                             let mut t = t0;
                             for _ in 0..2 {
                                 i.clear();
@@ -294,7 +306,8 @@ pub fn every_call_returns_at_extreme_times_and_steps() {
             }
         }
     }
-    // The reproductions behind these cases.
+    // The reproductions behind these cases: a 1e-9 s hold at t = 1e7 s (it used to hang in
+    // fmi2DoStep) is refused when initialization mode ends.
     let f = Fmu::load("SphericalMotor");
     let a = &f.api;
     let i = Inst::new(&f);
@@ -309,8 +322,7 @@ pub fn every_call_returns_at_extreme_times_and_steps() {
             (a.fmi2SetReal)(i.c, vrs.as_ptr(), 2, [0.3, 1e-9].as_ptr()),
             fmi2OK
         );
-        assert_eq!((a.fmi2ExitInitializationMode)(i.c), fmi2OK);
-        let s = (a.fmi2DoStep)(i.c, 1e7, 1e-3, 0);
+        let s = (a.fmi2ExitInitializationMode)(i.c);
         let e = i.errors();
         check(
             s == fmi2Error && e.len() == 1 && e[0].contains("2^40"),
