@@ -10,23 +10,13 @@ mod dl;
 
 use smc_fmu::fmi::ffi::*;
 use smc_fmu::model::{Causality, ModelInfo};
-use std::ffi::c_void;
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::ptr::null_mut;
 use std::time::Instant;
 
-unsafe extern "C" fn quiet(
-    _: *mut c_void,
-    _: fmi2String,
-    _: fmi2Status,
-    _: fmi2String,
-    _: fmi2String,
-) {
-}
-
 fn callbacks() -> fmi2CallbackFunctions {
-    dl::callbacks_with(quiet, null_mut())
+    dl::callbacks_with(dl::quiet, null_mut())
 }
 
 fn info(id: &str) -> &'static ModelInfo {

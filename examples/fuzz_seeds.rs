@@ -7,20 +7,11 @@
 mod dl;
 
 use smc_fmu::fmi::ffi::*;
-use std::ffi::{c_void, CString};
+use std::ffi::CString;
 use std::path::Path;
 
-unsafe extern "C" fn quiet(
-    _: *mut c_void,
-    _: fmi2String,
-    _: fmi2Status,
-    _: fmi2String,
-    _: fmi2String,
-) {
-}
-
 fn state_bytes(guid: &str, initialize: bool) -> Vec<u8> {
-    let cb = dl::callbacks_with(quiet, std::ptr::null_mut());
+    let cb = dl::callbacks_with(dl::quiet, std::ptr::null_mut());
     let guid = CString::new(guid).unwrap();
     unsafe {
         let c = fmi2Instantiate(

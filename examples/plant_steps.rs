@@ -2,18 +2,9 @@
 //!     valgrind --tool=callgrind target/release/examples/plant_steps
 #[path = "../tests/common/dl.rs"]
 mod dl;
-use smc_fmu::fmi::ffi::*;
-unsafe extern "C" fn quiet(
-    _: *mut std::ffi::c_void,
-    _: fmi2String,
-    _: fmi2Status,
-    _: fmi2String,
-    _: fmi2String,
-) {
-}
 fn main() {
     let f = dl::Fmu::load("SphericalMotor");
-    let cb = dl::callbacks_with(quiet, std::ptr::null_mut());
+    let cb = dl::callbacks_with(dl::quiet, std::ptr::null_mut());
     let a = &f.api;
     unsafe {
         let c = f.instantiate(&cb);

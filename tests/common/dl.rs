@@ -178,6 +178,16 @@ impl Drop for Fmu {
 pub type FixedLogger =
     unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String);
 
+/// A logger that drops every message (benchmarks, tools).
+pub unsafe extern "C" fn quiet(
+    _: *mut c_void,
+    _: fmi2String,
+    _: fmi2Status,
+    _: fmi2String,
+    _: fmi2String,
+) {
+}
+
 /// Callbacks with `logger` and `env`, and no memory functions (the FMUs declare
 /// canNotUseMemoryManagementFunctions).
 pub fn callbacks_with(logger: FixedLogger, env: *mut c_void) -> fmi2CallbackFunctions {
