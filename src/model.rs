@@ -21,6 +21,16 @@ pub enum Causality {
     Independent,
 }
 
+impl Causality {
+    /// Whether the model computes the variable's value (it is never set from outside).
+    pub fn is_computed(self) -> bool {
+        matches!(
+            self,
+            Causality::Output | Causality::Local | Causality::CalculatedParameter
+        )
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variability {
     Constant,

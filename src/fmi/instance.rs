@@ -6,7 +6,7 @@
 mod values;
 
 use super::state::{self, Snapshot};
-use crate::model::{DynModel, ModelInfo, StepResult, Vars};
+use crate::model::{DynModel, ModelInfo, StepResult, VarType, Vars};
 
 /// Mirrors fmi2Status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -138,6 +138,9 @@ pub struct Instance {
     log_sink: LogSink,
     /// Enabled flag per declared log category, in XML order.
     log_enabled: Vec<bool>,
+    /// Value references of the Real variables the model computes (outputs, locals,
+    /// calculated parameters): checked for finiteness whenever they are recomputed.
+    computed: Vec<usize>,
 }
 
 /// The result type of the checks inside one call: Err carries the status to return.
@@ -157,6 +160,12 @@ impl Instance {
             dirty: true,
             log_sink,
             log_enabled: Vec::new(),
+            computed: info
+                .variables
+                .iter()
+                .filter(|v| v.ty == VarType::Real && v.causality.is_computed())
+                .map(|v| v.vr)
+                .collect(),
         };
         inst.log_enabled = info
             .log_categories

@@ -49,24 +49,16 @@ impl Instance {
     /// No computed Real value may be NaN or infinite: a model whose arithmetic overflows
     /// (from finite, in-range inputs) reports it instead of handing it out with fmi2OK.
     pub(super) fn outputs_finite(&self) -> Result<(), String> {
-        let computed = |v: &VarInfo| {
-            v.ty == VarType::Real
-                && matches!(
-                    v.causality,
-                    Causality::Output | Causality::Local | Causality::CalculatedParameter
-                )
-        };
         match self
-            .info
-            .variables
+            .computed
             .iter()
-            .find(|v| computed(v) && !self.vars.get(v.vr).is_finite())
+            .find(|&&vr| !self.vars.get(vr).is_finite())
         {
             None => Ok(()),
-            Some(v) => Err(format!(
+            Some(&vr) => Err(format!(
                 "'{}' = {} is not a finite number: the inputs and parameters drive the model out of floating-point range",
-                v.name,
-                self.vars.get(v.vr)
+                self.info.variables[vr].name,
+                self.vars.get(vr)
             )),
         }
     }
