@@ -11,14 +11,7 @@ use std::ptr::{null, null_mut};
 /// FMU can reach: where each function may be called. Transcribed from the standard, not
 /// from the implementation.
 pub fn allowed_by_standard(func: &str) -> &'static [Phase] {
-    const ALL: &[Phase] = &[
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-        Error,
-    ];
+    const ALL: &[Phase] = &PHASES; // every state this FMU can reach
     const GET: &[Phase] = &[
         InitializationMode,
         StepComplete,
