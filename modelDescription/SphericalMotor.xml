@@ -17,7 +17,7 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Information on initialization, steps and state changes (fmi2OK)"/>
-    <Category name="logCalls" description="Every FMI function call with its arguments (fmi2OK)"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments (fmi2OK); off at instantiation even with loggingOn, on by fmi2SetDebugLogging"/>
     <Category name="logStatusWarning" description="Messages returned with fmi2Warning"/>
     <Category name="logStatusDiscard" description="Messages returned with fmi2Discard"/>
     <Category name="logStatusError" description="Messages returned with fmi2Error"/>

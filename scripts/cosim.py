@@ -1,11 +1,13 @@
 """The co-simulation master of the study, on fmpy's FMU2Slave API: plant and one controller
 FMU in a closed loop, Gauss-Seidel (plant outputs -> controller inputs -> controller
-outputs -> plant inputs -> step both). A Jacobi variant reproduces the schedule of
-fmpy.ssp (every component steps on the values of the previous round) for comparison."""
+outputs -> plant inputs -> step both). Two Jacobi variants reproduce the schedules of
+fmpy.ssp and of the co-simulation engines (every component steps on the values of the
+previous round) for comparison."""
 
 import pathlib
 
 import numpy as np
+from fmpy import read_model_description
 
 from slave import Slave, vec
 
@@ -25,6 +27,15 @@ PLANT_OUT = Q + DQ + vec("tau_dist")
 CTRL_OUT = TAU + vec("S") + vec("q_ref")
 
 
+def scenario_parameters(scenario):
+    """Every plant parameter any scenario changes, with its value in `scenario` (the plant's
+    start value where the scenario keeps it): what a parameter file of the scenario holds."""
+    names = sorted({n for values in SCENARIOS.values() for n in values})
+    start = {v.name: float(v.start) for v in read_model_description(str(fmu("SphericalMotor"))).modelVariables
+             if v.name in names}
+    return {n: SCENARIOS[scenario].get(n, start[n]) for n in names}
+
+
 def fmu(name):
     path = FMU_DIR / f"{name}.fmu"
     if not path.is_file():
@@ -32,52 +43,96 @@ def fmu(name):
     return path
 
 
+SCHEMES = ("gauss-seidel", "jacobi", "jacobi-exchanged")
+CLOCKS = ("uniform", "nanoseconds", "accumulated")
+
+
+def communication_points(n, step, clock="uniform"):
+    """t_0..t_n and the step sizes h_0..h_{n-1} a master passes to fmi2DoStep:
+    - uniform: t_k = k step, h = step (the study's master, fmpy);
+    - nanoseconds: time kept as integer nanoseconds, t_k = k step_ns / 1e9 and
+      h_k = t_{k+1} - t_k in double (libcosim);
+    - accumulated: t_{k+1} = t_k + step in double, h = step (Ecos)."""
+    if clock == "uniform":
+        t = np.arange(n + 1) * step
+        return t, np.full(n, step)
+    if clock == "nanoseconds":
+        ns = round(step * 1e9)
+        t = np.array([k * ns / 1e9 for k in range(n + 1)])
+        return t, np.diff(t)
+    if clock == "accumulated":
+        t = np.empty(n + 1)
+        t[0] = 0.0
+        for k in range(n):
+            t[k + 1] = t[k] + step
+        return t, np.full(n, step)
+    raise ValueError(f"unknown clock {clock!r}: one of {CLOCKS}")
+
+
 def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP, step=STEP,
-                scheme="gauss-seidel"):
-    """Runs the loop and returns the trace at every communication point t_k = k step,
-    k = 0..n: time, q, dq, tau_dist (plant), tau, S, q_ref (controller)."""
+                scheme="gauss-seidel", clock="uniform"):
+    """Runs the loop and returns the trace at every communication point t_k, k = 0..n: time, q, dq, tau_dist (plant), tau, S, q_ref (controller), and tau_in: the
+    torque set on the plant for the step from t_k (row n: the one a further step would use).
+
+    Schedules:
+    - gauss-seidel (the study's): plant outputs -> controller inputs -> controller
+      outputs -> plant inputs, then step both;
+    - jacobi (fmpy.ssp): connector values start at 0; each round every component steps on
+      them, then the outputs read after the steps become the next round's inputs;
+    - jacobi-exchanged (libcosim, Ecos): as jacobi, but the outputs are first exchanged at
+      initialization (controller inputs <- plant outputs, then plant torque <- the
+      controller's torque on them), so the first step uses the Gauss-Seidel values.
+    `clock` is the engine's time arithmetic (communication_points)."""
+    if scheme not in SCHEMES:
+        raise ValueError(f"unknown scheme {scheme!r}: one of {SCHEMES}")
     n = round(stop / step)
     plant = Slave(fmu("SphericalMotor"), name="plant").start(plant_params or {})
     ctrl = Slave(fmu(controller), name="controller").start(controller_params or {})
     try:
-        p_out, c_out = plant.vrs(PLANT_OUT), ctrl.vrs(CTRL_OUT)
-        c_in, p_in = ctrl.vrs(Q + DQ), plant.vrs(TAU)
-        rows = np.empty((n + 1, 1 + len(PLANT_OUT) + len(CTRL_OUT)))
-        if scheme == "gauss-seidel":
-            for k in range(n + 1):
-                t = k * step
-                y = plant.fmu.getReal(p_out)
-                ctrl.fmu.setReal(c_in, y[:6])
-                u = ctrl.fmu.getReal(c_out)
-                rows[k, 0], rows[k, 1:10], rows[k, 10:] = t, y, u
-                if k < n:
-                    plant.fmu.setReal(p_in, u[:3])
-                    plant.fmu.doStep(t, step)
-                    ctrl.fmu.doStep(t, step)
-        elif scheme == "jacobi":
-            # fmpy.ssp: connector values start at 0; each round every component takes its
-            # inputs from them, steps, and offers its outputs; connections apply after.
-            tau, meas = [0.0] * 3, [0.0] * 6
-            for k in range(n + 1):
-                t = k * step
-                y, u = plant.fmu.getReal(p_out), ctrl.fmu.getReal(c_out)
-                rows[k, 0], rows[k, 1:10], rows[k, 10:] = t, y, u
-                if k < n:
-                    plant.fmu.setReal(p_in, tau)
-                    plant.fmu.doStep(t, step)
-                    ctrl.fmu.setReal(c_in, meas)
-                    ctrl.fmu.doStep(t, step)
-                    meas = list(plant.fmu.getReal(p_out))[:6]
-                    tau = list(ctrl.fmu.getReal(c_out))[:3]
-        else:
-            raise ValueError(scheme)
+        rows = _run(plant, ctrl, communication_points(n, step, clock), scheme)
     finally:
         plant.close()
         ctrl.close()
     return {
         "time": rows[:, 0], "q": rows[:, 1:4], "dq": rows[:, 4:7], "tau_dist": rows[:, 7:10],
-        "tau": rows[:, 10:13], "S": rows[:, 13:16], "q_ref": rows[:, 16:19],
+        "tau": rows[:, 10:13], "S": rows[:, 13:16], "q_ref": rows[:, 16:19], "tau_in": rows[:, 19:22],
     }
+
+
+def _run(plant, ctrl, points, scheme):
+    times, steps = points
+    n = len(steps)
+    p_out, c_out = plant.vrs(PLANT_OUT), ctrl.vrs(CTRL_OUT)
+    c_in, p_in = ctrl.vrs(Q + DQ), plant.vrs(TAU)
+    get_p, get_c = plant.fmu.getReal, ctrl.fmu.getReal
+    rows = np.empty((n + 1, 1 + len(PLANT_OUT) + len(CTRL_OUT) + 3))
+    gauss_seidel = scheme == "gauss-seidel"
+    tau, meas = [0.0] * 3, [0.0] * 6
+    if scheme == "jacobi-exchanged":
+        meas = list(get_p(p_out))[:6]
+        ctrl.fmu.setReal(c_in, meas)
+        tau = list(get_c(c_out))[:3]
+    for k in range(n + 1):
+        t = times[k]
+        y = get_p(p_out)
+        if gauss_seidel:
+            ctrl.fmu.setReal(c_in, y[:6])
+        u = get_c(c_out)
+        if gauss_seidel:
+            tau = u[:3]
+        rows[k, 0], rows[k, 1:10], rows[k, 10:19], rows[k, 19:] = t, y, u, tau
+        if k == n:
+            break
+        plant.fmu.setReal(p_in, tau)
+        plant.fmu.doStep(t, steps[k])
+        if not gauss_seidel:
+            ctrl.fmu.setReal(c_in, meas)
+        ctrl.fmu.doStep(t, steps[k])
+        if not gauss_seidel:
+            # Both read after the steps, before any new input is set.
+            meas = list(get_p(p_out))[:6]
+            tau = list(get_c(c_out))[:3]
+    return rows
 
 
 TRACE_COLUMNS = ["time"] + Q + vec("q_ref") + DQ + TAU + vec("S") + vec("tau_dist")

@@ -21,13 +21,15 @@ from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescrip
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssv
 
-from cosim import FMU_DIR, SCENARIOS, STEP, STOP, fmu
+from cosim import FMU_DIR, SCENARIOS, STEP, STOP, fmu, scenario_parameters
 from slave import vec
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+OSP_ANNOTATIONS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 ET.register_namespace("ssd", SSD)
+ET.register_namespace("osp", OSP_ANNOTATIONS)
 ET.register_namespace("ssc", SSC)
 ET.register_namespace("ssv", SSV)
 
@@ -38,7 +40,7 @@ PLANT_PORTS = {"input": vec("tau"), "output": vec("q") + vec("dq") + vec("tau_di
 CONTROLLER_PORTS = {"input": vec("q") + vec("dq"), "output": vec("tau") + vec("S") + vec("q_ref")}
 
 
-def _component(parent, name, source, ports):
+def _component(parent, name, source, ports, parameter_sets=()):
     c = ET.SubElement(parent, f"{{{SSD}}}Component", name=name, source=source,
                       type="application/x-fmu-sharedlibrary")
     connectors = ET.SubElement(c, f"{{{SSD}}}Connectors")
@@ -46,6 +48,10 @@ def _component(parent, name, source, ports):
         for n in names:
             conn = ET.SubElement(connectors, f"{{{SSD}}}Connector", name=n, kind=kind)
             ET.SubElement(conn, f"{{{SSC}}}Real")
+    if parameter_sets:
+        bindings = ET.SubElement(c, f"{{{SSD}}}ParameterBindings")
+        for resource in parameter_sets:
+            ET.SubElement(bindings, f"{{{SSD}}}ParameterBinding", source=resource)
 
 
 def _parameter_set(name, values):
@@ -54,37 +60,63 @@ def _parameter_set(name, values):
     for n, v in values.items():
         p = ET.SubElement(params, f"{{{SSV}}}Parameter", name=n)
         ET.SubElement(p, f"{{{SSV}}}Real", value=repr(float(v)))
-    return ET.ElementTree(root)
+    return root
 
 
 def ssp_path(controller):
     return FMU_DIR / f"{controller}_loop.ssp"
 
 
+def ssv_resource(scenario):
+    return f"resources/{scenario}.ssv"
+
+
 def write_ssp(controller):
     """target/fmu/<controller>_loop.ssp: SystemStructure.ssd, both FMUs in resources/, and
-    one parameter set per scenario (resources/<scenario>.ssv, plant parameters)."""
+    one parameter set per scenario (resources/<scenario>.ssv, named after the scenario, the
+    plant's parameters by their names in the plant), bound to the plant component, the
+    nominal one first. Engines that choose a named set (Ecos) take it by name; libcosim
+    applies the first; fmpy.ssp applies none of its own accord (run_ssp passes one)."""
     name = f"{controller}_loop"
     root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name=name)
     system = ET.SubElement(root, f"{{{SSD}}}System", name=name)
     elements = ET.SubElement(system, f"{{{SSD}}}Elements")
     # Component order is the order fmpy.ssp steps them in.
-    _component(elements, "plant", "resources/SphericalMotor.fmu", PLANT_PORTS)
+    _component(elements, "plant", "resources/SphericalMotor.fmu", PLANT_PORTS,
+               [ssv_resource(s) for s in SCENARIOS])
     _component(elements, "controller", f"resources/{controller}.fmu", CONTROLLER_PORTS)
     connections = ET.SubElement(system, f"{{{SSD}}}Connections")
     for a, ca, b, cb in WIRES:
         ET.SubElement(connections, f"{{{SSD}}}Connection", startElement=a, startConnector=ca,
                       endElement=b, endConnector=cb)
-    ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0", stopTime=repr(STOP))
+    experiment = ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0", stopTime=repr(STOP))
+    # SSP 1.0 has no step size; libcosim reads it from its annotation, the others are told.
+    note = ET.SubElement(ET.SubElement(experiment, f"{{{SSD}}}Annotations"), f"{{{SSC}}}Annotation",
+                         type="com.opensimulationplatform")
+    ET.SubElement(ET.SubElement(note, f"{{{OSP_ANNOTATIONS}}}Algorithm"), f"{{{OSP_ANNOTATIONS}}}FixedStepAlgorithm",
+                  baseStepSize=repr(STEP))
     path = ssp_path(controller)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", ET.tostring(root, xml_declaration=True, encoding="UTF-8"))
         z.write(fmu("SphericalMotor"), "resources/SphericalMotor.fmu")
         z.write(fmu(controller), f"resources/{controller}.fmu")
-        for scenario, values in SCENARIOS.items():
-            tree = _parameter_set(scenario, {f"plant.{k}": v for k, v in values.items()})
-            z.writestr(f"resources/{scenario}.ssv", ET.tostring(tree.getroot(), xml_declaration=True, encoding="UTF-8"))
+        for scenario in SCENARIOS:
+            ps = _parameter_set(scenario, scenario_parameters(scenario))
+            z.writestr(ssv_resource(scenario), ET.tostring(ps, xml_declaration=True, encoding="UTF-8"))
     return path
+
+
+def ssp_step(controller):
+    """The base step size the SSP file's OSP annotation gives."""
+    with zipfile.ZipFile(ssp_path(controller)) as z:
+        root = ET.fromstring(z.read("SystemStructure.ssd"))
+    return float(root.find(f".//{{{OSP_ANNOTATIONS}}}FixedStepAlgorithm").get("baseStepSize"))
+
+
+def ssp_parameters(controller, scenario):
+    """The scenario's parameter set as stored in the SSP: {parameter name in the plant: value}."""
+    ps = read_ssv(str(ssp_path(controller)), resource=ssv_resource(scenario))
+    return {p.name: float(p.value) for p in ps.parameters}
 
 
 def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):
@@ -92,7 +124,10 @@ def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):
     the previous round (they start at 0), i.e. a Jacobi schedule; its row k holds the
     values after step k. Returns q and tau after each step."""
     path = ssp_path(controller)
-    params = read_ssv(str(path), resource=f"resources/{scenario}.ssv") if SCENARIOS[scenario] else None
+    # fmpy.ssp takes a system-level set: the bound set's names under the component's.
+    params = read_ssv(str(path), resource=ssv_resource(scenario))
+    for p in params.parameters:
+        p.name = f"plant.{p.name}"
     r = simulate_ssp(str(path), stop_time=stop, step_size=step, parameter_set=params)
     q = np.column_stack([r[f"plant.q[{i}]"] for i in (1, 2, 3)])
     tau = np.column_stack([r[f"controller.tau[{i}]"] for i in (1, 2, 3)])

@@ -324,6 +324,47 @@ fn do_step_checks() {
 }
 
 #[test]
+fn logging_on_at_instantiation_leaves_out_the_call_trace() {
+    let log: Log = Default::default();
+    let cb = callbacks(&log);
+    let name = CString::new("x").unwrap();
+    let g = CString::new(guid()).unwrap();
+    let c = unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            g.as_ptr(),
+            null(),
+            &cb,
+            0,
+            1,
+        )
+    };
+    assert!(!c.is_null());
+    unsafe {
+        fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
+        fmi2EnterInitializationMode(c);
+        fmi2ExitInitializationMode(c);
+    }
+    let cats = |log: &Log| {
+        log.borrow()
+            .iter()
+            .map(|m| m.category.clone())
+            .collect::<Vec<_>>()
+    };
+    let seen = cats(&log);
+    assert!(seen.iter().any(|c| c == "logEvents"), "{seen:?}");
+    assert!(!seen.iter().any(|c| c == "logCalls"), "{seen:?}");
+    // All categories (nCategories = 0) include the trace.
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, 1, 0, null()), OK);
+        fmi2Terminate(c);
+    }
+    assert!(cats(&log).iter().any(|c| c == "logCalls"));
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
 fn debug_logging_categories() {
     let f = Fmu::new(guid());
     let cats: Vec<CString> = ["logCalls", "logEvents"]

@@ -167,10 +167,13 @@ impl Instance {
                 .map(|v| v.vr)
                 .collect(),
         };
+        // loggingOn turns on every category but the per-call trace: importers built on the
+        // FMI Library always pass fmi2True, and tracing every call costs more than the call.
+        // fmi2SetDebugLogging turns logCalls on (by name, or with all categories).
         inst.log_enabled = info
             .log_categories
             .iter()
-            .map(|(name, _)| logging_on || name.starts_with("logStatus"))
+            .map(|(name, _)| (logging_on && *name != "logCalls") || name.starts_with("logStatus"))
             .collect();
         inst
     }
