@@ -113,6 +113,16 @@ def test_ecos_steps_on_after_an_fmu_error_and_the_runner_raises(loop_files, monk
     with pytest.raises(RuntimeError, match="disturbance_hold"):
         engines.run("ecos-ssp", "SMC", "nominal", stop=0.01)
     assert seen["init"] is True  # Ecos itself reported success
+    # and stepped on: the failed plant's outputs stay at their initial values.
+    sim = ecospy.EcosSimulation(ssp_path=str(orchestrations.ssp_path("SMC")), step_size=cosim.STEP)
+    try:
+        sim.set_real("plant::disturbance_hold", -1.0)
+        assert sim.init() is True
+        q0 = sim.get_real("plant::q[2]")
+        sim.step(10)
+        assert sim.get_time() > 0 and sim.get_real("plant::q[2]") == q0
+    finally:
+        sim.free()
 
 
 def test_libcosim_reports_a_failed_step(loop_files):

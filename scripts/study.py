@@ -4,8 +4,8 @@
 Every controller FMU runs against the plant FMU in both scenarios (nominal; +30%/-25%
 inertia with a 0.3 N.m disturbance), 8 s at 1 ms, on the Gauss-Seidel fmpy master. It
 writes to results/: one CSV trace per run, metrics.csv and metrics.md, figures, and
-summary.md; and to target/fmu/: an SSP file and a container FMU per controller, whose runs
-are checked against the master."""
+summary.md; and to target/fmu/: an SSP file, a container FMU and an OSP folder per
+controller, whose runs (fmpy.ssp, fmpy, libcosim and Ecos) are checked against the master."""
 
 import csv
 import pathlib
@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import cosim  # noqa: E402
+import engine_study  # noqa: E402
 import metrics  # noqa: E402
 import orchestrations  # noqa: E402
 import summary  # noqa: E402
@@ -239,7 +240,10 @@ def main():
     fuzzy_eq = fuzzy_with_equivalent()
     say("== SSP and container orchestrations")
     orch = check_orchestrations()
-    summary.write(RESULTS, runs, table, md_table, sweep, ksweep, fuzzy_eq, orch, TARGET)
+    say("== co-simulation engines: libcosim (OSP, SSP) and Ecos (SSP)")
+    engine_rows = engine_study.run(runs, say)
+    summary.write(RESULTS, runs, table, md_table, sweep, ksweep, fuzzy_eq, orch, TARGET,
+                  engine_study.lines(engine_rows))
     say(md_table)
     say(f"wrote {RESULTS}/ (metrics, figures, traces, summary.md) in {time.perf_counter() - t0:.1f} s")
 

@@ -1,0 +1,99 @@
+"""The study's section on the co-simulation engines: every controller x scenario in
+libcosim (OSP and SSP files) and Ecos (SSP file), checked against the master on the
+engine's schedule and set against the study's Gauss-Seidel loop; wall time per run."""
+
+import statistics
+import time
+
+import numpy as np
+
+import cosim
+import engines
+import osp
+
+TIMED_RUNS = 5  # per engine and controller, nominal; median and fastest are reported
+
+
+def _timed(fn):
+    walls = [fn() for _ in range(TIMED_RUNS)]
+    return statistics.median(walls), min(walls)
+
+
+def _master_wall(controller):
+    def once():
+        t0 = time.perf_counter()
+        cosim.closed_loop(controller)
+        return time.perf_counter() - t0
+    return _timed(once)
+
+
+def run(gauss_seidel, say=print):
+    """gauss_seidel: the study's runs {(controller, scenario): trace}. Returns one row per
+    engine and controller."""
+    rows = []
+    for c in cosim.CONTROLLERS:
+        osp.write_osp(c)
+        masters = {(s, clock): cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=clock)
+                   for s in cosim.SCENARIOS for clock in set(engines.CLOCK.values()) | {"uniform"}}
+        wall, fastest = _master_wall(c)
+        rows.append({"engine": "fmpy master (the study's, Gauss-Seidel)", "controller": c,
+                     "wall": wall, "wall_min": fastest})
+        for e, label in engines.SOURCES.items():
+            row = {"engine": label, "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0, "clock_effect": 0.0}
+            for s in cosim.SCENARIOS:
+                r = engines.run(e, c, s)
+                ref = masters[s, engines.CLOCK[e]]
+                row["vs_master_q"] = max(row["vs_master_q"], float(np.abs(r["q"] - ref["q"]).max()))
+                row["vs_master_tau"] = max(row["vs_master_tau"],
+                                           float(np.abs(r["tau_used"] - ref["tau_in"][:-1]).max()))
+                row["clock_effect"] = max(row["clock_effect"],
+                                          float(np.abs(ref["q"] - masters[s, "uniform"]["q"]).max()))
+                row[f"vs_gs_{s}"] = float(np.abs(r["q"] - gauss_seidel[c, s]["q"]).max())
+            row["wall"], row["wall_min"] = _timed(lambda: engines.run(e, c, "nominal", record=False)["wall"])
+            rows.append(row)
+        say(f"  {c}: " + ", ".join(f"{r['engine']} {r['wall']:.3f} s" for r in rows if r["controller"] == c))
+    return rows
+
+
+def lines(rows):
+    n = round(cosim.STOP / cosim.STEP)
+    eng = [r for r in rows if "vs_master_q" in r]
+    out = [f"Every controller x scenario, {cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms, from the files in "
+           "`target/fmu/` (`<controller>_loop_osp/<scenario>/OspSystemStructure.xml`, `<controller>_loop.ssp`). "
+           f"Wall time: creating the execution (extracting the FMUs), initializing and {n} steps, median and fastest "
+           f"of {TIMED_RUNS} nominal runs without observers. Differences: max |q| over the run, both scenarios.", "",
+           "| engine | controller | wall per run, median (fastest) [s] | per step, median [us] | vs master on the engine's schedule: q [rad], "
+           "torque [N.m] | vs Gauss-Seidel, nominal [mrad] | vs Gauss-Seidel, uncertain [mrad] |",
+           "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        cells = [r["engine"], r["controller"], f"{r['wall']:.3f} ({r['wall_min']:.3f})", f"{r['wall'] / n * 1e6:.0f}"]
+        if "vs_master_q" in r:
+            cells += [f"{r['vs_master_q']:.1e}, {r['vs_master_tau']:.1e}", f"{r['vs_gs_nominal'] * 1e3:.2f}",
+                      f"{r['vs_gs_uncertain'] * 1e3:.2f}"]
+        else:
+            cells += ["(the reference)", "0", "0"]
+        out.append("| " + " | ".join(cells) + " |")
+    worst = max(max(r["vs_master_q"], r["vs_master_tau"]) for r in eng)
+    agree = "bit for bit" if worst == 0 else f"to {worst:.1e}"
+    gs = [r[f"vs_gs_{s}"] for r in eng for s in cosim.SCENARIOS]
+    clock = max(r["clock_effect"] for r in eng)
+    out += ["",
+            f"- Every engine run equals, {agree}, the study's master run on the engine's schedule "
+            "(`cosim.closed_loop(..., scheme=\"jacobi-exchanged\", clock=...)`): at initialization the outputs are "
+            "exchanged once (controller inputs from the plant, then the plant's torque from the controller); then "
+            "both FMUs step on the values of the previous communication point and exchange after the step (Jacobi). "
+            "The clock is the engine's time arithmetic (libcosim: integer nanoseconds, step sizes as differences of "
+            "doubles; Ecos: time accumulated in double); on the uniform clock t = k h instead, the same schedule "
+            f"differs from the engine by at most {clock:.1e} rad.",
+            f"- Against the study's Gauss-Seidel loop the engines' loops differ by {min(gs) * 1e3:.2f} to "
+            f"{max(gs) * 1e3:.2f} mrad: in the engines' schedule the torque the plant integrates over a step is "
+            "computed from the measurement one step older, a one-step delay of the sampled controller that the "
+            "Gauss-Seidel loop does not have."]
+    by_engine = {}
+    for r in rows:
+        by_engine.setdefault(r["engine"], []).append(r["wall"])
+    med = {e: statistics.median(w) for e, w in by_engine.items()}
+    fastest = min(med, key=med.get)
+    out.append("- Wall time per run, median over the controllers: " + ", ".join(
+        f"{e} {w:.3f} s ({w / med[fastest]:.1f}x)" for e, w in sorted(med.items(), key=lambda x: x[1])) + ".")
+    return out
