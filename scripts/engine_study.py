@@ -15,8 +15,7 @@ TIMED_RUNS = 5  # per engine and controller, nominal; median and fastest are rep
 
 
 def _timed(fn):
-    walls = [fn() for _ in range(TIMED_RUNS)]
-    return statistics.median(walls), min(walls)
+    return [fn() for _ in range(TIMED_RUNS)]
 
 
 def _master_wall(controller):
@@ -35,9 +34,8 @@ def run(gauss_seidel, say=print):
         osp.write_osp(c)
         masters = {(s, clock): cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=clock)
                    for s in cosim.SCENARIOS for clock in set(engines.CLOCK.values()) | {"uniform"}}
-        wall, fastest = _master_wall(c)
         rows.append({"engine": "fmpy master (the study's, Gauss-Seidel)", "controller": c,
-                     "wall": wall, "wall_min": fastest})
+                     "walls": _master_wall(c)})
         for e, label in engines.SOURCES.items():
             row = {"engine": label, "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0, "clock_effect": 0.0}
             for s in cosim.SCENARIOS:
@@ -49,8 +47,10 @@ def run(gauss_seidel, say=print):
                 row["clock_effect"] = max(row["clock_effect"],
                                           float(np.abs(ref["q"] - masters[s, "uniform"]["q"]).max()))
                 row[f"vs_gs_{s}"] = float(np.abs(r["q"] - gauss_seidel[c, s]["q"]).max())
-            row["wall"], row["wall_min"] = _timed(lambda: engines.run(e, c, "nominal", record=False)["wall"])
+            row["walls"] = _timed(lambda: engines.run(e, c, "nominal", record=False)["wall"])
             rows.append(row)
+        for r in rows:
+            r["wall"], r["wall_min"] = statistics.median(r["walls"]), min(r["walls"])
         say(f"  {c}: " + ", ".join(f"{r['engine']} {r['wall']:.3f} s" for r in rows if r["controller"] == c))
     return rows
 
@@ -91,9 +91,11 @@ def lines(rows):
             "Gauss-Seidel loop does not have."]
     by_engine = {}
     for r in rows:
-        by_engine.setdefault(r["engine"], []).append(r["wall"])
+        by_engine.setdefault(r["engine"], []).extend(r["walls"])
     med = {e: statistics.median(w) for e, w in by_engine.items()}
     fastest = min(med, key=med.get)
-    out.append("- Wall time per run, median over the controllers: " + ", ".join(
-        f"{e} {w:.3f} s ({w / med[fastest]:.1f}x)" for e, w in sorted(med.items(), key=lambda x: x[1])) + ".")
+    out.append(f"- Wall time per run, median of all {len(cosim.CONTROLLERS) * TIMED_RUNS} timed runs of each: " + ", ".join(
+        f"{e} {w:.3f} s ({w / med[fastest]:.1f}x)" for e, w in sorted(med.items(), key=lambda x: x[1]))
+        + ". From the fastest to the slowest of them: " + ", ".join(
+        f"{e} {min(w):.3f} to {max(w):.3f} s" for e, w in by_engine.items()) + ".")
     return out
