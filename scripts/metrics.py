@@ -21,12 +21,15 @@ def rise_time(t, y, y0, y1, lo=0.1, hi=0.9):
 def hf_rms(x, dt, cutoff=HF_CUTOFF, segment=1.0):
     """RMS of the part of x above `cutoff` Hz, from Welch's power spectral density
     (segments of `segment` s, half overlapping, each linearly detrended and Hann-windowed,
-    so a slow trend or a non-periodic end does not leak into the high band)."""
+    so a slow trend or a non-periodic end does not leak into the high band). x: one signal,
+    or one per column (an array of RMS values then)."""
+    x = np.asarray(x)
     nperseg = min(len(x), int(round(segment / dt)))
     f, pxx = signal.welch(x, fs=1.0 / dt, window="hann", nperseg=nperseg, detrend="linear",
-                          scaling="density")
+                          scaling="density", axis=0)
     df = f[1] - f[0]
-    return float(np.sqrt(np.sum(pxx[f >= cutoff]) * df))
+    rms = np.sqrt(np.sum(pxx[f >= cutoff], axis=0) * df)
+    return float(rms) if x.ndim == 1 else rms
 
 
 def compute(r, target, hf_from=1.0, settle_from=STEP_WINDOW):
@@ -50,7 +53,7 @@ def compute(r, target, hf_from=1.0, settle_from=STEP_WINDOW):
         "rms_error_late": float(np.sqrt(np.mean(e[late] ** 2))),
         "peak_torque": float(np.max(np.abs(tau))),
         "chattering_tv": float(np.sum(np.abs(np.diff(tau, axis=0))) / duration),
-        "hf_torque_rms": float(np.sqrt(np.mean([hf_rms(tau[hf, i], dt) ** 2 for i in range(3)]))),
+        "hf_torque_rms": float(np.sqrt(np.mean(hf_rms(tau[hf], dt) ** 2))),
     }
 
 

@@ -148,8 +148,9 @@ def _as_float64(v):
 
 def build_container(controller):
     """target/fmu/<controller>_loop_container.fmu: plant and controller inside one FMI 2.0
-    Co-Simulation FMU, stepped at 1 ms. It exposes the plant's parameters Ia, Ic and
-    disturbance_std (plant.*), the loop's signals, and the controller's outputs."""
+    Co-Simulation FMU, stepped at 1 ms. It exposes the plant's parameters Ia, Ic,
+    disturbance_std and disturbance_seed (plant.*), every Real parameter of the controller
+    (controller.*: its gains), the loop's signals, and the controller's outputs."""
     plant_md = read_model_description(str(fmu("SphericalMotor")))
     ctrl_md = read_model_description(str(fmu(controller)))
     plant = Component(name="plant", filename=fmu("SphericalMotor"), modelDescription=plant_md)
@@ -183,8 +184,11 @@ def build_container(controller):
             md.outputs.append(Unknown(variable=v))
             md.initialUnknowns.append(Unknown(variable=v))
 
-    for n in ["Ia", "Ic", "disturbance_std"]:
+    for n in ["Ia", "Ic", "disturbance_std", "disturbance_seed"]:
         expose(plant, pv[n], "plant")
+    for v in ctrl_md.modelVariables:
+        if v.causality == "parameter" and v.type == "Real":
+            expose(ctrl, v, "controller")
     for n in PLANT_PORTS["output"]:
         expose(plant, pv[n], "plant")
     for n in CONTROLLER_PORTS["output"]:

@@ -1,0 +1,177 @@
+"""Worker side of the gain sweep: one closed loop per task, in the container FMU of the
+law (plant and controller stepped Gauss-Seidel inside one FMU, as the study's master does,
+bit for bit), and its metrics.
+
+The container FMUs travel from the client to every worker inside a Dask worker plugin, are
+extracted once per worker and loaded and instantiated once per worker process; a run
+resets the instance and runs it. fmpy loads the FMU and makes the set-up calls; the loop
+calls its C functions through cffi: per step one fmi2DoStep and one fmi2GetReal of q and
+tau."""
+
+import io
+import math
+import pathlib
+import time
+import zipfile
+
+import cffi
+import numpy as np
+from distributed import WorkerPlugin, get_worker
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
+    fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free
+
+import metrics
+
+PLUGIN = "smc-fmu-loops"
+OUTPUTS = [f"plant.q[{i}]" for i in (1, 2, 3)] + [f"controller.tau[{i}]" for i in (1, 2, 3)]
+WARNING = 1  # fmi2OK = 0, fmi2Warning = 1; Discard, Error, Fatal end the run
+# A run counts as tracking the step if every axis ends within this of the target [rad].
+TRACKED = 0.05
+
+
+class LoopFMUs(WorkerPlugin):
+    """Carries the container FMUs {law: bytes} to each worker and extracts them there."""
+    name = PLUGIN
+
+    def __init__(self, files):
+        self.files = files
+        self.dirs = {}
+
+    def setup(self, worker):
+        root = pathlib.Path(worker.local_directory) / PLUGIN
+        for law, data in self.files.items():
+            d = root / law
+            with zipfile.ZipFile(io.BytesIO(data)) as z:
+                z.extractall(d)
+            self.dirs[law] = d
+        self.files = {}  # extracted: the bytes are not needed any more
+
+
+# The two C functions of the hot loop, called through cffi: a ctypes call costs more than
+# the plant's whole step on this machine (see scripts/sweep_bench.py).
+_FFI = cffi.FFI()
+_FFI.cdef("int fmi2DoStep(void*, double, double, int);"
+          "int fmi2GetReal(void*, const unsigned int*, size_t, double*);")
+
+
+class Loop:
+    """One loaded container FMU and one instance of it; run() is one closed loop, from a
+    reset instance (fmi2Reset: back to the state after instantiation)."""
+
+    def __init__(self, unzip_dir):
+        md = read_model_description(str(pathlib.Path(unzip_dir) / "modelDescription.xml"))
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.type = {v.name: v.type for v in md.modelVariables}
+        self.messages = []
+
+        def log(env, instance, status, category, message):
+            self.messages.append(message.decode(errors="replace"))
+
+        self._logger = fmi2CallbackLoggerTYPE(log)
+        self.callbacks = fmi2CallbackFunctions(logger=self._logger,
+                                               allocateMemory=fmi2CallbackAllocateMemoryTYPE(calloc),
+                                               freeMemory=fmi2CallbackFreeMemoryTYPE(free))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip_dir),
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="loop")
+        self.lib = _FFI.dlopen(self.fmu.dll._name)  # the library fmpy loaded (same handle)
+        self.out_vr = _FFI.new("unsigned int[6]", [self.vr[n] for n in OUTPUTS])
+        self._shape = None
+        self.fresh = True
+        self.fmu.instantiate(callbacks=self.callbacks)
+
+    def _set(self, values):
+        for name, value in values.items():
+            vr = [self.vr[name]]
+            if self.type[name] == "Integer":
+                self.fmu.setInteger(vr, [int(value)])
+            else:
+                self.fmu.setReal(vr, [float(value)])
+
+    def run(self, start_values, stop, step):
+        """q and tau at t_k = k step, k = 0..n (n = stop / step); raises on an FMU error."""
+        self.messages.clear()
+        f = self.fmu
+        if not self.fresh:
+            try:
+                f.reset()
+            except Exception:  # an instance the last run left unresettable: a new one
+                f.fmi2FreeInstance(f.component)
+                f.instantiate(callbacks=self.callbacks)
+        self.fresh = False
+        f.setupExperiment(startTime=0.0, stopTime=stop)
+        f.enterInitializationMode()
+        self._set(start_values)
+        f.exitInitializationMode()
+        return self._steps(round(stop / step), step)
+
+    def _buffers(self, n, step):
+        """The trace array, a pointer to each of its rows and the communication points,
+        made once per loop length: the hot loop then only calls the two C functions."""
+        if self._shape != (n, step):
+            self._out = np.empty((n + 1, 6))
+            base = _FFI.cast("double*", _FFI.from_buffer(self._out))
+            self._rows = [base + 6 * k for k in range(n + 1)]
+            self._times = [k * step for k in range(n)]
+            self._shape = (n, step)
+        return self._out, self._rows, self._times
+
+    def _steps(self, n, step):
+        comp = _FFI.cast("void*", self.fmu.component)
+        do_step, get_real, vr = self.lib.fmi2DoStep, self.lib.fmi2GetReal, self.out_vr
+        out, rows, times = self._buffers(n, step)
+        if get_real(comp, vr, 6, rows[0]) > WARNING:
+            raise RuntimeError(self._why("fmi2GetReal at t = 0"))
+        for t, row in zip(times, rows[1:]):
+            if do_step(comp, t, step, 1) > WARNING:
+                raise RuntimeError(self._why(f"fmi2DoStep at t = {t:g}"))
+            get_real(comp, vr, 6, row)
+        return out.copy()
+
+    def _why(self, where):
+        return f"{where} failed: " + ("; ".join(self.messages[-3:]) or "no message")
+
+
+_loops = {}
+
+
+def loop(law):
+    """The worker's loaded container FMU of `law` (loaded on first use)."""
+    if law not in _loops:
+        _loops[law] = Loop(get_worker().plugins[PLUGIN].dirs[law])
+    return _loops[law]
+
+
+def start_values(run):
+    v = {f"plant.{k}": run[k] for k in ("Ia", "Ic", "disturbance_std", "disturbance_seed")}
+    for g in ("K", "phi", "Ka", "Kb", "Kf"):
+        if not math.isnan(run[g]):
+            v.update({f"controller.{g}[{i}]": run[g] for i in (1, 2, 3)})
+    return v
+
+
+def evaluate(trace, step, target):
+    t = np.arange(len(trace)) * step
+    m = metrics.compute({"time": t, "q": trace[:, :3], "tau": trace[:, 3:]}, target)
+    tracked = bool(np.all(np.abs(trace[-1, :3] - target) < TRACKED))
+    return m, tracked
+
+
+def run_one(run, stop, step, target):
+    """The task: one run of the sweep -> its row (the run's fields, status, metrics)."""
+    t0 = time.perf_counter()
+    row = dict(run)
+    try:
+        trace = loop(run["law"]).run(start_values(run), stop, step)
+        m, tracked = evaluate(trace, step, np.asarray(target))
+        row.update(m)
+        row["status"] = "ok" if tracked else "not tracked"
+    except Exception as e:  # an FMU error or Discard: recorded with its reason
+        row["status"] = f"failed: {e}"
+    row["seconds"] = time.perf_counter() - t0
+    row["worker"] = get_worker().address
+    return row
+
+
+def run_batch(runs, stop, step, target):
+    return [run_one(r, stop, step, target) for r in runs]
