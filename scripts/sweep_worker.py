@@ -57,7 +57,8 @@ _FFI.cdef("int fmi2DoStep(void*, double, double, int);"
 
 class Loop:
     """One loaded container FMU and one instance of it; run() is one closed loop, from a
-    reset instance (fmi2Reset: back to the state after instantiation)."""
+    reset instance (fmi2Reset: back to the state after instantiation), or a new one after
+    a failed run."""
 
     def __init__(self, unzip_dir):
         md = read_model_description(str(pathlib.Path(unzip_dir) / "modelDescription.xml"))
@@ -77,7 +78,7 @@ class Loop:
         self.lib = _FFI.dlopen(self.fmu.dll._name)  # the library fmpy loaded (same handle)
         self.out_vr = _FFI.new("unsigned int[6]", [self.vr[n] for n in OUTPUTS])
         self._shape = None
-        self.fresh = True
+        self.state = "fresh"  # fresh, used (reset before the next run), failed (replaced)
         self.fmu.instantiate(callbacks=self.callbacks)
 
     def _set(self, values):
@@ -92,18 +93,21 @@ class Loop:
         """q and tau at t_k = k step, k = 0..n (n = stop / step); raises on an FMU error."""
         self.messages.clear()
         f = self.fmu
-        if not self.fresh:
-            try:
-                f.reset()
-            except Exception:  # an instance the last run left unresettable: a new one
-                f.fmi2FreeInstance(f.component)
-                f.instantiate(callbacks=self.callbacks)
-        self.fresh = False
+        if self.state == "failed":
+            # fmpy's container runtime does not recover from a failed step by fmi2Reset (its
+            # next step then expects the old time): a new instance.
+            f.fmi2FreeInstance(f.component)
+            f.instantiate(callbacks=self.callbacks)
+        elif self.state == "used":
+            f.reset()
+        self.state = "failed"
         f.setupExperiment(startTime=0.0, stopTime=stop)
         f.enterInitializationMode()
         self._set(start_values)
         f.exitInitializationMode()
-        return self._steps(round(stop / step), step)
+        out = self._steps(round(stop / step), step)
+        self.state = "used"
+        return out
 
     def _buffers(self, n, step):
         """The trace array, a pointer to each of its rows and the communication points,
