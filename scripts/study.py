@@ -23,6 +23,8 @@ import engine_study  # noqa: E402
 import metrics  # noqa: E402
 import orchestrations  # noqa: E402
 import summary  # noqa: E402
+import sweep  # noqa: E402
+import sweep_report  # noqa: E402
 
 RESULTS = cosim.ROOT / "results"
 # The step of SPEC section 5: the controllers' own step reference (start values).
@@ -222,7 +224,9 @@ def check_orchestrations(stop=cosim.STOP):
     return out
 
 
-def main():
+def main(argv):
+    """argv: options of scripts/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
+    sweep_args = list(argv)
     t0 = time.perf_counter()
     say("== closed loops (8 s at 1 ms)")
     runs, table = run_all()
@@ -234,7 +238,7 @@ def main():
     plot_surface(runs)
     plot_bars(table)
     say("== boundary layer sweep")
-    sweep = phi_sweep()
+    phis = phi_sweep()
     say("== switching-gain sweep and FuzzySMC with its equivalent term")
     ksweep = k_sweep()
     fuzzy_eq = fuzzy_with_equivalent()
@@ -242,11 +246,14 @@ def main():
     orch = check_orchestrations()
     say("== co-simulation engines: libcosim (OSP, SSP) and Ecos (SSP)")
     engine_rows = engine_study.run(runs, say)
-    summary.write(RESULTS, runs, table, md_table, sweep, ksweep, fuzzy_eq, orch, TARGET,
-                  engine_study.lines(engine_rows))
+    say("== gain sweep x Monte-Carlo plants, on Dask (scripts/sweep.py)")
+    args = sweep.parse(["--fresh"] + sweep_args)
+    sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
+    summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
+                  engine_study.lines(engine_rows), sweep_lines)
     say(md_table)
     say(f"wrote {RESULTS}/ (metrics, figures, traces, summary.md) in {time.perf_counter() - t0:.1f} s")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

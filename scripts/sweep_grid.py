@@ -70,9 +70,18 @@ def runs(laws, scale, mc, seed, defaults, nominal_plant):
     return out
 
 
+def fmu_digest(laws):
+    """The FMUs' contents: results of other builds are not resumed."""
+    h = hashlib.sha256()
+    for name in ["SphericalMotor"] + list(laws):
+        h.update(cosim.fmu(name).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def config(laws, scale, mc, seed):
     """What identifies a sweep's runs: a resumed sweep must have the same."""
     c = {"laws": laws, "scale": scale, "mc": mc, "seed": seed, "grids": {k: GRIDS[k] for k in laws},
+         "fmus": fmu_digest(laws),
          "spread": SPREAD, "dist_max": DIST_MAX, "stop": cosim.STOP, "step": cosim.STEP}
     c["id"] = hashlib.sha256(json.dumps(c, sort_keys=True).encode()).hexdigest()[:16]
     return c

@@ -1,0 +1,131 @@
+"""The gain sweep on a real Dask cluster: a `dask scheduler` and two `dask worker`
+processes on 127.0.0.1 that see neither the project's code nor its FMUs (they get both
+from the client); one worker is killed in the middle; every run must be in the results
+exactly once, and a rerun must resume with nothing left to do. Sweep runs are checked
+against the same runs done by the study's master."""
+
+import csv
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import cosim
+import metrics
+import sweep
+import sweep_grid
+import summary
+
+SCRIPTS = os.path.join(os.path.dirname(__file__), "..", "scripts")
+DASK = os.path.join(os.path.dirname(sys.executable), "dask")
+ARGS = ["--laws", "SMC", "FuzzySMC", "PDParallelSMC", "--scale", "0.25", "--mc", "6", "--batch", "1"]
+LIMIT = 240  # s, for anything the test waits for
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def bare_env():
+    """No path to the project's code: the workers must get it from the client."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    return env
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              cwd=tmp_path, env=bare_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    time.sleep(1.0)
+    workers = []
+    for name in ("a", "b"):
+        d = tmp_path / f"worker-{name}"
+        d.mkdir()
+        # No nanny: a killed worker stays dead (a nanny would start a new one).
+        w = subprocess.Popen([DASK, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                              "--name", name, "--local-directory", str(d)],
+                             cwd=d, env=bare_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        workers.append(w)
+    procs += workers
+    try:
+        yield address, workers
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait(timeout=30)
+
+
+def rows_in(path):
+    if not path.exists():
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def expected_ids():
+    args = sweep.parse(ARGS)
+    runs = sweep_grid.runs(args.laws, args.scale, args.mc, args.seed, sweep.defaults(),
+                           summary.start_values("SphericalMotor"))
+    return [r["run_id"] for r in runs]
+
+
+def test_sweep_on_a_real_cluster_survives_a_killed_worker(cluster, tmp_path):
+    address, workers = cluster
+    out = tmp_path / "sweep"
+    cmd = [sys.executable, os.path.join(SCRIPTS, "sweep.py"), "--scheduler", address, "--out", str(out),
+           "--no-report"] + ARGS
+    ids = expected_ids()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    t0 = time.monotonic()
+    # Kill worker a once a sixth of the runs are written, while the rest are queued or running.
+    while len(rows_in(out / "runs.csv")) < len(ids) // 6:
+        assert p.poll() is None, p.stdout.read()
+        assert time.monotonic() - t0 < LIMIT, "the sweep does not progress"
+        time.sleep(0.05)
+    workers[0].send_signal(signal.SIGKILL)
+    killed_at = len(rows_in(out / "runs.csv"))
+    log, _ = p.communicate(timeout=LIMIT)
+    assert p.returncode == 0, log
+    rows = rows_in(out / "runs.csv")
+    got = [r["run_id"] for r in rows]
+    assert sorted(got) == sorted(ids), "every run exactly once"
+    assert killed_at < len(ids)
+    by_worker = {r["worker"] for r in rows}
+    assert len(by_worker) == 2, by_worker  # both worked, b finished a's share
+    # The runs of the killed worker were rerun, not lost or recorded as failed.
+    assert not [r for r in rows if "KilledWorker" in r["status"]]
+    # Rerunning resumes: nothing left to do, the file unchanged.
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=LIMIT)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert f"{len(ids)} done before, 0 to run" in again.stdout
+    assert rows_in(out / "runs.csv") == rows
+
+
+def test_sweep_runs_equal_the_study_master(tmp_path):
+    """A few runs of a (local-cluster) sweep, redone by cosim.closed_loop with the same plant
+    and gains: the same metrics (the container steps the same FMUs in the same order)."""
+    out = tmp_path / "sweep"
+    args = sweep.parse(["--laws", "SaturationSMC", "FuzzySMC", "--scale", "0.25", "--mc", "2", "--out", str(out),
+                        "--no-report", "--workers", "2"])
+    rows = sweep.run(args)
+    target = np.array([summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
+    ok = [r for r in rows if r["status"] == "ok"]
+    picked = [ok[0], ok[len(ok) // 2], ok[-1]]
+    assert len({r["law"] for r in picked}) == 2
+    for r in picked:
+        plant = {k: r[k] for k in ("Ia", "Ic", "disturbance_std")}
+        plant["disturbance_seed"] = int(r["disturbance_seed"])
+        gains = {f"{g}[{i}]": r[g] for g in sweep_grid.GAINS if not math.isnan(r[g]) for i in (1, 2, 3)}
+        m = metrics.compute(cosim.closed_loop(r["law"], plant, gains), target)
+        for k in ("rms_error_late", "chattering_tv", "hf_torque_rms", "peak_torque", "rise_time_mean"):
+            assert r[k] == m[k], (r["run_id"], k, r[k], m[k])

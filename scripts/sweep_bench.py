@@ -1,0 +1,197 @@
+"""Benchmark of the gain sweep (not a test): writes results/sweep_bench.md and README's
+sweep-performance block. All numbers come from this one run on this machine.
+
+1. One closed loop (8 s at 1 ms), one process, no Dask: the container FMU stepped inside
+   C over the whole run (the C-ABI floor of this loop), the sweep's cffi loop, the same
+   loop through fmpy's ctypes wrappers, the study's fmpy master, and the metrics.
+2. The machine: the sweep's loop and the C-only loop in one process and in two at once.
+3. The sweep itself on LocalClusters of 1 and 2 workers: runs per second, parallel
+   efficiency, and what a 100x larger sweep takes per core."""
+
+import multiprocessing as mp
+import pathlib
+import re
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+import zipfile
+
+import numpy as np
+
+import cosim
+import orchestrations
+import readme
+import sweep
+import sweep_worker
+
+LAWS = ["SMC", "FuzzySMC"]
+REPS = 5
+N, H = round(cosim.STOP / cosim.STEP), cosim.STEP
+SWEEP_ARGS = ["--scale", "0.5", "--mc", "8", "--batch", "4", "--no-report"]
+
+
+def loop_for(law):
+    d = pathlib.Path(tempfile.mkdtemp())
+    with zipfile.ZipFile(orchestrations.container_path(law)) as z:
+        z.extractall(d)
+    return sweep_worker.Loop(d)
+
+
+def start(loop):
+    loop.run({}, H, H)  # leaves it used: the next start resets it
+    f = loop.fmu
+    f.reset()
+    f.setupExperiment(startTime=0.0, stopTime=cosim.STOP)
+    f.enterInitializationMode()
+    f.exitInitializationMode()
+    return f
+
+
+def native(loop):
+    """The container steps the whole run in C (its internal 1 ms steps): no Python per step."""
+    f = start(loop)
+    t0 = time.perf_counter()
+    f.doStep(0.0, cosim.STOP)
+    return time.perf_counter() - t0
+
+
+def cffi_loop(loop):
+    t0 = time.perf_counter()
+    loop.run({}, cosim.STOP, H)
+    return time.perf_counter() - t0
+
+
+def ctypes_loop(loop):
+    f = start(loop)
+    vrs = list(loop.out_vr)
+    t0 = time.perf_counter()
+    out = np.empty((N + 1, 6))
+    out[0] = f.getReal(vrs)
+    for k in range(N):
+        f.doStep(k * H, H)
+        out[k + 1] = f.getReal(vrs)
+    return time.perf_counter() - t0
+
+
+def master(law):
+    t0 = time.perf_counter()
+    cosim.closed_loop(law)
+    return time.perf_counter() - t0
+
+
+def metrics_time(loop):
+    trace = loop.run({}, cosim.STOP, H)
+    target = np.array([1.0, 1.0 + np.pi / 4, 1.0])
+    t0 = time.perf_counter()
+    sweep_worker.evaluate(trace, H, target)
+    return time.perf_counter() - t0
+
+
+def per_run():
+    rows = {}
+    for law in LAWS:
+        loop = loop_for(law)
+        for name, fn in [("container stepped in C over the whole run", lambda: native(loop)),
+                         ("the sweep's loop: cffi, doStep + getReal of 6 per step", lambda: cffi_loop(loop)),
+                         ("the same loop through fmpy's ctypes wrappers", lambda: ctypes_loop(loop)),
+                         ("the study's fmpy master (two FMUs, extracted per run)", lambda: master(law)),
+                         ("metrics of one run", lambda: metrics_time(loop))]:
+            rows.setdefault(name, {})[law] = statistics.median(fn() for _ in range(REPS))
+    return rows
+
+
+def _scaling_worker(args):
+    law, kind, reps = args
+    loop = loop_for(law)
+    fn = native if kind == "native" else cffi_loop
+    fn(loop)
+    return statistics.median(fn(loop) for _ in range(reps))
+
+
+def scaling(law="SMC"):
+    """Time per run of each loop alone, and with two processes running it at once."""
+    out = {}
+    ctx = mp.get_context("spawn")
+    for kind in ("native", "cffi"):
+        with ctx.Pool(1) as p:
+            alone = p.map(_scaling_worker, [(law, kind, 2 * REPS)])[0]
+        with ctx.Pool(2) as p:
+            pair = statistics.mean(p.map(_scaling_worker, [(law, kind, 2 * REPS)] * 2))
+        out[kind] = (alone, pair, alone / pair)
+    return out
+
+
+def throughput(workers):
+    out = pathlib.Path(tempfile.mkdtemp())
+    try:
+        args = sweep.parse(SWEEP_ARGS + ["--workers", str(workers), "--out", str(out)])
+        lines = []
+        sweep.run(args, say=lines.append)
+        m = re.search(r"(\d+) runs in ([\d.]+) s", "\n".join(lines))
+        return int(m.group(1)), float(m.group(2))
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def bench_md_closed_loop():
+    """cargo bench's closed-loop times from results/bench.md, if it has them: {law: s}."""
+    path = cosim.ROOT / "results" / "bench.md"
+    if not path.exists():
+        return {}
+    found = re.findall(r"\| SphericalMotor \+ (\w+) \| ([\d.]+) \|", path.read_text())
+    return {law: float(ms) / 1e3 for law, ms in found}
+
+
+def report(rows, scale, thr, default_runs):
+    (n1, s1), (n2, s2) = thr[1], thr[2]
+    r1, r2 = n1 / s1, n2 / s2
+    bench = bench_md_closed_loop()
+    native_t = rows["container stepped in C over the whole run"]
+    lines = ["Measured by `scripts/sweep_bench.py` (one run, this machine).", "",
+             "| one closed loop, 8 s at 1 ms, one process | " + " | ".join(f"{law} [ms]" for law in LAWS) + " |",
+             "|---|" + "---|" * len(LAWS)]
+    for name, v in rows.items():
+        lines.append(f"| {name} | " + " | ".join(f"{1e3 * v[law]:.1f}" for law in LAWS) + " |")
+    if bench:
+        lines.append("| cargo bench's closed loop through the C ABI (results/bench.md, an earlier run) | "
+                     + " | ".join(f"{1e3 * bench[law]:.1f}" if law in bench else "-" for law in LAWS) + " |")
+    lines += ["", "| this machine, SMC loop | alone [ms per run] | two processes at once [ms per run, each] | "
+              "speed of each of the two, relative |", "|---|---|---|---|"]
+    for kind, label in (("native", "C only (the container over the whole run)"), ("cffi", "the sweep's loop")):
+        a, p, rel = scale[kind]
+        lines.append(f"| {label} | {1e3 * a:.1f} | {1e3 * p:.1f} | {rel:.2f} |")
+    eff = r2 / (2 * r1)
+    per_run_1 = s1 / n1
+    lines += ["", "| the sweep on a LocalCluster | runs | wall [s] | runs per second |", "|---|---|---|---|",
+              f"| 1 worker | {n1} | {s1:.1f} | {r1:.1f} |", f"| 2 workers | {n2} | {s2:.1f} | {r2:.1f} |", "",
+              f"- Parallel efficiency from 1 to 2 workers: {100 * eff:.0f}% (runs per second with 2 / twice those with "
+              f"1). The machine itself gives {100 * scale['native'][2]:.0f}% to the C-only loop and "
+              f"{100 * scale['cffi'][2]:.0f}% to the sweep's loop when two processes run it at once, without Dask.",
+              f"- Per run with 1 worker: {1e3 * per_run_1:.1f} ms, {per_run_1 / native_t['SMC']:.1f}x the C-only loop "
+              f"of SMC ({1e3 * native_t['SMC']:.1f} ms) measured here"
+              + (f", {per_run_1 / bench['SMC']:.1f}x cargo bench's C-ABI closed loop of SMC ({1e3 * bench['SMC']:.1f} ms)"
+                 if "SMC" in bench else "") + ". The rest is Python's per-step calls, the metrics and Dask.",
+              f"- The default sweep ({default_runs} runs) at the 1-worker rate takes {default_runs / r1 / 60:.1f} min "
+              f"per core; a 100x larger one {100 * default_runs / r1 / 3600:.1f} h per core "
+              f"({100 * default_runs / r2 / 3600:.1f} h on this machine's 2 workers)."]
+    return lines
+
+
+def main():
+    rows = per_run()
+    scale = scaling()
+    thr = {w: throughput(w) for w in (1, 2)}
+    cfg = sweep.parse([])
+    default_runs = len(sweep.sweep_grid.runs(cfg.laws, cfg.scale, cfg.mc, cfg.seed, sweep.defaults(),
+                                             sweep.summary.start_values("SphericalMotor")))
+    lines = report(rows, scale, thr, default_runs)
+    text = "\n".join(lines) + "\n"
+    (cosim.ROOT / "results" / "sweep_bench.md").write_text("# Sweep benchmark\n\n" + text)
+    readme.replace_block("sweep-bench", text)
+    print(text)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
