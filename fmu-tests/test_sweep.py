@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import cosim
+import gains
 import metrics
 import sweep
 import sweep_grid
@@ -125,7 +126,7 @@ def test_sweep_runs_equal_the_study_master(tmp_path):
     for r in picked:
         plant = {k: r[k] for k in ("Ia", "Ic", "disturbance_std")}
         plant["disturbance_seed"] = int(r["disturbance_seed"])
-        gains = {f"{g}[{i}]": r[g] for g in sweep_grid.GAINS if not math.isnan(r[g]) for i in (1, 2, 3)}
-        m = metrics.compute(cosim.closed_loop(r["law"], plant, gains), target)
+        values = {v: r[g] for g in gains.GAINS if not math.isnan(r[g]) for v in gains.variables(g)}
+        m = metrics.compute(cosim.closed_loop(r["law"], plant, values), target)
         for k in ("rms_error_late", "chattering_tv", "hf_torque_rms", "peak_torque", "rise_time_mean"):
             assert r[k] == m[k], (r["run_id"], k, r[k], m[k])

@@ -27,7 +27,7 @@ import sweep_grid
 
 OUT = cosim.ROOT / "results" / "sweep"
 SCRIPTS = pathlib.Path(__file__).resolve().parent
-WORKER_CODE = ["metrics.py", "sweep_worker.py"]  # uploaded to the workers, in this order
+WORKER_CODE = ["metrics.py", "gains.py", "sweep_worker.py"]  # uploaded to the workers, in this order
 FIELDS = (["run_id", "law", "point", "default", "mc"] + sweep_grid.GAINS
           + ["Ia", "Ic", "disturbance_std", "disturbance_seed", "status", "rise_time_mean", "overshoot_pct",
              "rms_error", "rms_error_late", "peak_torque", "chattering_tv", "hf_torque_rms", "seconds", "worker"])

@@ -21,6 +21,7 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
     fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free
 
+import gains
 import metrics
 
 PLUGIN = "smc-fmu-loops"
@@ -148,9 +149,9 @@ def loop(law):
 
 def start_values(run):
     v = {f"plant.{k}": run[k] for k in ("Ia", "Ic", "disturbance_std", "disturbance_seed")}
-    for g in ("K", "phi", "Ka", "Kb", "Kf"):
+    for g in gains.GAINS:
         if not math.isnan(run[g]):
-            v.update({f"controller.{g}[{i}]": run[g] for i in (1, 2, 3)})
+            v.update({f"controller.{name}": run[g] for name in gains.variables(g)})
     return v
 
 
