@@ -29,7 +29,9 @@ import sweep_worker
 LAWS = ["SMC", "FuzzySMC"]
 REPS = 5
 N, H = round(cosim.STOP / cosim.STEP), cosim.STEP
-SWEEP_ARGS = ["--scale", "0.5", "--mc", "8", "--batch", "4", "--no-report"]
+# Big enough that the set-up (uploading code and FMUs, first loads: about a second) is a
+# small part of the wall time, which includes it.
+SWEEP_ARGS = ["--scale", "0.5", "--mc", "16", "--batch", "4", "--no-report"]
 
 
 def loop_for(law):
@@ -144,7 +146,7 @@ def bench_md_closed_loop():
     return {law: float(ms) / 1e3 for law, ms in found}
 
 
-def report(rows, scale, thr, default_runs):
+def report(rows, scale, thr, reps, default_runs):
     (n1, s1), (n2, s2) = thr[1], thr[2]
     r1, r2 = n1 / s1, n2 / s2
     bench = bench_md_closed_loop()
@@ -164,15 +166,19 @@ def report(rows, scale, thr, default_runs):
         lines.append(f"| {label} | {1e3 * a:.1f} | {1e3 * p:.1f} | {rel:.2f} |")
     eff = r2 / (2 * r1)
     per_run_1 = s1 / n1
-    lines += ["", "| the sweep on a LocalCluster | runs | wall [s] | runs per second |", "|---|---|---|---|",
-              f"| 1 worker | {n1} | {s1:.1f} | {r1:.1f} |", f"| 2 workers | {n2} | {s2:.1f} | {r2:.1f} |", "",
+    lines += ["", "| the sweep on a LocalCluster (wall time from shipping the code and FMUs to the last row) | runs | "
+              "wall [s] | runs per second |", "|---|---|---|---|",
+              *[f"| {w} worker{'s' if w > 1 else ''}, run {i // 2 + 1} | {n} | {s:.1f} | {n / s:.1f} |"
+                for i, (w, (n, s)) in enumerate(reps)], "",
+              f"- The faster run of each: 1 worker {r1:.1f} runs/s, 2 workers {r2:.1f} runs/s.",
               f"- Parallel efficiency from 1 to 2 workers: {100 * eff:.0f}% (runs per second with 2 / twice those with "
               f"1). The machine itself gives {100 * scale['native'][2]:.0f}% to the C-only loop and "
               f"{100 * scale['cffi'][2]:.0f}% to the sweep's loop when two processes run it at once, without Dask.",
               f"- Per run with 1 worker: {1e3 * per_run_1:.1f} ms, {per_run_1 / native_t['SMC']:.1f}x the C-only loop "
               f"of SMC ({1e3 * native_t['SMC']:.1f} ms) measured here"
               + (f", {per_run_1 / bench['SMC']:.1f}x cargo bench's C-ABI closed loop of SMC ({1e3 * bench['SMC']:.1f} ms)"
-                 if "SMC" in bench else "") + ". The rest is Python's per-step calls, the metrics and Dask.",
+                 if "SMC" in bench else "")
+              + ".",
               f"- The default sweep ({default_runs} runs) at the 1-worker rate takes {default_runs / r1 / 60:.1f} min "
               f"per core; a 100x larger one {100 * default_runs / r1 / 3600:.1f} h per core "
               f"({100 * default_runs / r2 / 3600:.1f} h on this machine's 2 workers)."]
@@ -182,11 +188,14 @@ def report(rows, scale, thr, default_runs):
 def main():
     rows = per_run()
     scale = scaling()
-    thr = {w: throughput(w) for w in (1, 2)}
+    # The host's load on the other vCPU moves these by tens of percent from run to run: each
+    # twice, alternating, and the faster of the two is used.
+    reps = [(w, throughput(w)) for _ in range(2) for w in (1, 2)]
+    thr = {w: max((t for v, t in reps if v == w), key=lambda t: t[0] / t[1]) for w in (1, 2)}
     cfg = sweep.parse([])
     default_runs = len(sweep.sweep_grid.runs(cfg.laws, cfg.scale, cfg.mc, cfg.seed, sweep.defaults(),
                                              sweep.summary.start_values("SphericalMotor")))
-    lines = report(rows, scale, thr, default_runs)
+    lines = report(rows, scale, thr, reps, default_runs)
     text = "\n".join(lines) + "\n"
     (cosim.ROOT / "results" / "sweep_bench.md").write_text("# Sweep benchmark\n\n" + text)
     readme.replace_block("sweep-bench", text)
