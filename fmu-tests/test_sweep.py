@@ -5,6 +5,7 @@ exactly once, and a rerun must resume with nothing left to do. Sweep runs are ch
 against the same runs done by the study's master."""
 
 import csv
+import io
 import math
 import os
 import signal
@@ -67,10 +68,12 @@ def cluster(tmp_path):
 
 
 def rows_in(path):
+    """The complete rows of a CSV file another process may be appending to."""
     if not path.exists():
         return []
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+    text = path.read_text()
+    complete = text[:text.rfind("\n") + 1]
+    return list(csv.DictReader(io.StringIO(complete, newline="")))
 
 
 def expected_ids():
@@ -88,10 +91,14 @@ def test_sweep_on_a_real_cluster_survives_a_killed_worker(cluster, tmp_path):
     ids = expected_ids()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     t0 = time.monotonic()
-    # Kill worker a once a sixth of the runs are written, while the rest are queued or running.
-    while len(rows_in(out / "runs.csv")) < len(ids) // 6:
+    # Kill worker a once both workers have written rows and a sixth of the runs are done,
+    # while the rest are queued or running.
+    while True:
+        done = rows_in(out / "runs.csv")
+        if len(done) >= len(ids) // 6 and len({r["worker"] for r in done}) == 2:
+            break
         assert p.poll() is None, p.stdout.read()
-        assert time.monotonic() - t0 < LIMIT, "the sweep does not progress"
+        assert time.monotonic() - t0 < LIMIT, "the sweep does not progress on both workers"
         time.sleep(0.05)
     workers[0].send_signal(signal.SIGKILL)
     killed_at = len(rows_in(out / "runs.csv"))
@@ -101,8 +108,7 @@ def test_sweep_on_a_real_cluster_survives_a_killed_worker(cluster, tmp_path):
     got = [r["run_id"] for r in rows]
     assert sorted(got) == sorted(ids), "every run exactly once"
     assert killed_at < len(ids)
-    by_worker = {r["worker"] for r in rows}
-    assert len(by_worker) == 2, by_worker  # both worked, b finished a's share
+    assert len({r["worker"] for r in rows}) == 2  # a's rows before the kill, b finished the rest
     # The runs of the killed worker were rerun, not lost or recorded as failed.
     assert not [r for r in rows if "KilledWorker" in r["status"]]
     # Rerunning resumes: nothing left to do, the file unchanged.
@@ -130,3 +136,14 @@ def test_sweep_runs_equal_the_study_master(tmp_path):
         m = metrics.compute(cosim.closed_loop(r["law"], plant, values), target)
         for k in ("rms_error_late", "chattering_tv", "hf_torque_rms", "peak_torque", "rise_time_mean"):
             assert r[k] == m[k], (r["run_id"], k, r[k], m[k])
+
+
+def test_a_half_written_row_is_cut_and_its_run_redone(tmp_path):
+    """A client killed while writing leaves half a row; resuming cuts it."""
+    path = tmp_path / "runs.csv"
+    path.write_text("run_id,status\nSMC/0/0,ok\nSMC/0/1,o")
+    sweep.drop_partial_line(path)
+    assert path.read_text() == "run_id,status\nSMC/0/0,ok\n"
+    assert list(sweep.read_rows(path)) == ["SMC/0/0"]
+    sweep.drop_partial_line(path)  # a complete file is left alone
+    assert path.read_text() == "run_id,status\nSMC/0/0,ok\n"

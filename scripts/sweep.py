@@ -64,7 +64,16 @@ def prepare(out, cfg, fresh):
                                  "pass --fresh to replace it, or --out another folder")
             runs_file.unlink(missing_ok=True)
     cfg_file.write_text(json.dumps(cfg, indent=1, sort_keys=True) + "\n")
+    drop_partial_line(runs_file)
     return read_rows(runs_file)
+
+
+def drop_partial_line(path):
+    """A sweep killed while writing leaves half a row: cut it, so that run is redone."""
+    if path.exists():
+        data = path.read_bytes()
+        if data and not data.endswith(b"\n"):
+            path.write_bytes(data[:data.rfind(b"\n") + 1])
 
 
 def read_rows(path):
