@@ -97,6 +97,10 @@ def test_engines_log_no_warning_at_their_most_verbose_level(loop_files, engine):
         assert p.returncode == 0, out
         assert re.search(r"\[(trace|debug)\]", out), "the log level did not take"
         assert not re.search(r"\[(warn|warning|error|critical|fatal)\]", out, re.I), out
+        # libcosim instantiates with loggingOn and shows the FMUs' events at trace level.
+        if engine.startswith("libcosim"):
+            for model in ("SphericalMotor", c):
+                assert f"category=logEvents] fmi2Instantiate: {model} instantiated" in out, out
 
 
 def test_ecos_steps_on_after_an_fmu_error_and_the_runner_raises(loop_files, monkeypatch):
