@@ -41,6 +41,7 @@ fn main() {
     // Controllers: q, dq are value references 0..5, tau 15..17.
     let (inputs, outputs) = ([0u32, 1, 2, 3, 4, 5], [15u32, 16, 17]);
     let mut u = [0.0; 3];
+    let started = std::time::Instant::now();
     unsafe {
         for k in 0..n {
             let t = k as f64 * 1e-3;
@@ -61,6 +62,9 @@ fn main() {
             }
         }
         std::hint::black_box(u);
+        // For quick comparisons by hand; cargo bench's figures are the reported ones.
+        let ns = started.elapsed().as_nanos() as f64 / n.max(1) as f64;
+        eprintln!("{path}: {ns:.1} ns per pass");
         (a.fmi2FreeInstance)(c);
     }
 }

@@ -105,6 +105,42 @@ fn velocity_terms_sc(m: Inertia, s: f64, c: f64, dq: &Vector3<f64>) -> Vector3<f
     )
 }
 
+/// Constants of the accelerations that depend on the inertia only: computed once per
+/// communication step, so that the RK4 stages multiply where they would divide.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients {
+    ic: f64,
+    inv_ia: f64,
+    inv_ic: f64,
+    /// 2 (Ia - Ic) and Ic - Ia, of the velocity terms.
+    two_a_minus_c: f64,
+    c_minus_a: f64,
+}
+
+impl Coefficients {
+    /// Coefficients whose accelerations come out multiplied by `h` (an RK4 stage needs
+    /// a h, not a: the product is folded into the constants, off the dependency chain).
+    pub fn times(self, h: f64) -> Coefficients {
+        Coefficients {
+            inv_ia: self.inv_ia * h,
+            inv_ic: self.inv_ic * h,
+            ..self
+        }
+    }
+}
+
+impl From<Inertia> for Coefficients {
+    fn from(m: Inertia) -> Self {
+        Coefficients {
+            ic: m.ic,
+            inv_ia: 1.0 / m.ia,
+            inv_ic: 1.0 / m.ic,
+            two_a_minus_c: 2.0 * (m.ia - m.ic),
+            c_minus_a: m.ic - m.ia,
+        }
+    }
+}
+
 /// q'' = H^-1 (tau - B v1 - C v2), with H inverted in closed form (det H = Ia^2 Ic s^2).
 pub fn acceleration(
     m: Inertia,
@@ -113,13 +149,16 @@ pub fn acceleration(
     tau: &Vector3<f64>,
 ) -> Result<Vector3<f64>, Singular> {
     let (s, c) = q[1].sin_cos();
-    acceleration_sc(m, q[1], s, c, dq, tau)
+    acceleration_sc(&m.into(), q[1], s, c, dq, tau)
 }
 
-/// `acceleration` at beta with s = sin beta, c = cos beta already known.
+/// `acceleration` at beta with s = sin beta, c = cos beta already known. With r = tau -
+/// B v1 - C v2, the inverse of H = [[Ia s^2 + Ic c^2, 0, Ic c], [0, Ia, 0], [Ic c, 0, Ic]]
+/// gives a'' = (r1 - c r3) / (Ia s^2), b'' = r2 / Ia, g'' = r3 / Ic - c a'': one
+/// division, on a branch of the stage's dependency chain that runs beside the others.
 #[inline]
 pub fn acceleration_sc(
-    m: Inertia,
+    k: &Coefficients,
     beta: f64,
     s: f64,
     c: f64,
@@ -129,38 +168,86 @@ pub fn acceleration_sc(
     if s.abs() < SINGULARITY_THRESHOLD {
         return Err(Singular { beta, from: None });
     }
-    let r = tau - velocity_terms_sc(m, s, c, dq);
-    // H = [[h11, 0, h13], [0, Ia, 0], [h13, 0, Ic]]: the alpha-gamma block is 2x2.
-    let h11 = m.ia * s * s + m.ic * c * c;
-    let h13 = m.ic * c;
-    let inv_det13 = 1.0 / (m.ia * m.ic * s * s);
-    Ok(Vector3::new(
-        (m.ic * r[0] - h13 * r[2]) * inv_det13,
-        r[1] / m.ia,
-        (h11 * r[2] - h13 * r[0]) * inv_det13,
-    ))
+    Ok(acceleration_unchecked(k, s, c, dq, tau))
 }
 
+/// `acceleration_sc` without the singularity test, for callers that test it themselves.
+#[inline(always)]
+pub fn acceleration_unchecked(
+    k: &Coefficients,
+    s: f64,
+    c: f64,
+    dq: &Vector3<f64>,
+    tau: &Vector3<f64>,
+) -> Vector3<f64> {
+    // Common factors taken out: 27 operations instead of 33 (this runs four times per
+    // RK4 substep).
+    let (da, db, dg) = (dq[0], dq[1], dq[2]);
+    let (ics, sc) = (k.ic * s, s * c);
+    let ics_dg = ics * dg;
+    let r0 = tau[0] - db * ((sc * k.two_a_minus_c) * da - ics_dg);
+    let r1 = tau[1] - da * (ics_dg + (sc * k.c_minus_a) * da);
+    let r2 = tau[2] + (ics * da) * db;
+    // g'' = r3 / Ic - c a'' expanded, so that it does not wait for a''.
+    let w = k.inv_ia / (s * s);
+    let cw = c * w;
+    Vector3::new(
+        r0 * w - cw * r2,
+        r1 * k.inv_ia,
+        r2 * (k.inv_ic + c * cw) - cw * r0,
+    )
+}
+
+/// The shifts `sin_cos_series` is exact to rounding for.
+pub const SERIES_RANGE: f64 = 0.01;
+
 /// (sin, cos) of beta + d from (sin beta, cos beta): by the addition theorem with the
-/// Taylor series of sin d and cos d (truncation below 1e-17 for |d| < 0.01), which is
-/// much cheaper than a new sin_cos; larger d calls sin_cos.
+/// Taylor series of sin d and cos d (`sin_cos_series`), which is much cheaper than a new
+/// sin_cos; larger d calls sin_cos.
 #[inline]
 pub fn sin_cos_shifted(beta: f64, s: f64, c: f64, d: f64) -> (f64, f64) {
-    if d.abs() >= 0.01 {
-        return (beta + d).sin_cos();
+    if d.abs() >= SERIES_RANGE {
+        return sin_cos_far(beta + d);
     }
-    // Products with the reciprocals instead of divisions (six per stage, in a dependency
-    // chain): the terms they scale are below 1e-4 of the result, so the rounding of the
-    // constants changes sd and cd by less than an ulp.
+    sin_cos_series(s, c, d)
+}
+
+/// (sin, cos) of beta + d from s = sin beta, c = cos beta by the series of sin d and
+/// cos d (truncation below 1e-17 for |d| < SERIES_RANGE; meaningless beyond).
+#[inline(always)]
+pub fn sin_cos_series(s: f64, c: f64, d: f64) -> (f64, f64) {
+    // The series in Estrin's form (powers d^2, d^4 first, then two short Horner pieces
+    // side by side): each RK4 stage waits for this, and the nested form's chain of eight
+    // dependent operations is five here. Products with reciprocals, no divisions.
     const I6: f64 = 1.0 / 6.0;
-    const I20: f64 = 1.0 / 20.0;
-    const I42: f64 = 1.0 / 42.0;
-    const I12: f64 = 1.0 / 12.0;
-    const I30: f64 = 1.0 / 30.0;
+    const I24: f64 = 1.0 / 24.0;
+    const I120: f64 = 1.0 / 120.0;
+    const I720: f64 = 1.0 / 720.0;
+    const I5040: f64 = 1.0 / 5040.0;
     let d2 = d * d;
-    let sd = d * (1.0 - d2 * I6 * (1.0 - d2 * I20 * (1.0 - d2 * I42)));
-    let cd = 1.0 - d2 * 0.5 * (1.0 - d2 * I12 * (1.0 - d2 * I30));
+    let d4 = d2 * d2;
+    let sd = d * ((1.0 - d2 * I6) + d4 * (I120 - d2 * I5040));
+    let cd = (1.0 - d2 * 0.5) + d4 * (I24 - d2 * I720);
     (s * cd + c * sd, c * cd - s * sd)
+}
+
+/// The shifts `sin_cos_nudged` is exact to rounding for: its series stops before d^3 / 6,
+/// below 5e-18 here.
+pub const NUDGE_RANGE: f64 = 3e-6;
+
+/// (sin, cos) of beta + d for a tiny d (|d| < NUDGE_RANGE): sin d = d, cos d = 1 - d^2 / 2;
+/// four operations deep where `sin_cos_series` is seven.
+#[inline(always)]
+pub fn sin_cos_nudged(s: f64, c: f64, d: f64) -> (f64, f64) {
+    let h = 0.5 * (d * d);
+    (s + (c * d - s * h), c - (s * d + c * h))
+}
+
+/// Out of line and cold: the hot stages then need not keep their registers across a call.
+#[cold]
+#[inline(never)]
+fn sin_cos_far(x: f64) -> (f64, f64) {
+    x.sin_cos()
 }
 
 /// Kinetic energy T = 1/2 Ia (b'^2 + a'^2 sin^2 b) + 1/2 Ic (g' + a' cos b)^2.

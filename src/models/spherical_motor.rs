@@ -136,6 +136,9 @@ impl Model for SphericalMotor {
             return StepResult::Failed(why);
         }
         let mut budget = substep::REFINEMENT_BUDGET;
+        let k = m.into();
+        // The one sin_cos of the step: the substeps carry beta's sine and cosine on.
+        let mut trig = substep::Trig::of(self.q[1]);
         let mut t = time;
         // Segments end at disturbance boundaries, so no substep straddles one. Each makes
         // progress (boundaries are resolved, see above); the count bounds the loop anyway.
@@ -167,7 +170,15 @@ impl Model for SphericalMotor {
             let dt = (seg_end - t) / n as f64;
             for i in 0..n {
                 let at = t + i as f64 * dt;
-                let r = substep::advance(m, &mut self.q, &mut self.dq, &f, dt, &mut budget);
+                let r = substep::advance(
+                    &k,
+                    &mut self.q,
+                    &mut self.dq,
+                    &mut trig,
+                    &f,
+                    dt,
+                    &mut budget,
+                );
                 if let Err(e) = r {
                     return e.into_result(at, &tau);
                 }

@@ -2,7 +2,7 @@
 //! near the coordinate singularity (beta -> 0 or pi) the rates grow like 1 / sin^2 beta,
 //! and a fixed substep would step over the singularity or blow up.
 
-use crate::dynamics::{self, Inertia, Singular};
+use crate::dynamics::{self, Coefficients, Inertia, Singular, SINGULARITY_THRESHOLD};
 use crate::model::StepResult;
 use nalgebra::Vector3;
 
@@ -67,25 +67,35 @@ fn off_side(b: f64, d: f64) -> SubstepError {
 /// The acceleration at an RK4 stage, beta + d, with rates `v`.
 #[inline(always)]
 fn stage(
-    m: Inertia,
-    b: f64,
-    s: f64,
-    c: f64,
+    k: &Coefficients,
+    b: Trig,
     d: f64,
     v: &Vector3<f64>,
     f: &Vector3<f64>,
 ) -> Result<Vector3<f64>, SubstepError> {
-    let (sd, cd) = dynamics::sin_cos_shifted(b, s, c, d);
-    if !on_side(s, d, sd) {
-        return Err(off_side(b, d));
+    let (sd, cd) = dynamics::sin_cos_shifted(b.angle, b.s, b.c, d);
+    if !on_side(b.s, d, sd) {
+        return Err(off_side(b.angle, d));
     }
-    Ok(dynamics::acceleration_sc(m, b + d, sd, cd, v, f)?)
+    Ok(dynamics::acceleration_sc(k, b.angle + d, sd, cd, v, f)?)
 }
 
-/// One classic RK4 step of the state (q, dq) with constant generalized force `f`. The
-/// stages' sin/cos of beta come from the first one's by a small shift. A stage or the end
-/// on the other side of a multiple of pi (sin beta of the other sign) is the singularity
-/// too: a trajectory through beta = 0 between stage points must not be stepped over.
+/// beta with its sine and cosine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trig {
+    pub angle: f64,
+    pub s: f64,
+    pub c: f64,
+}
+
+impl Trig {
+    pub fn of(angle: f64) -> Trig {
+        let (s, c) = angle.sin_cos();
+        Trig { angle, s, c }
+    }
+}
+
+/// One classic RK4 step of the state (q, dq) with constant generalized force `f`.
 pub fn rk4(
     m: Inertia,
     q: &Vector3<f64>,
@@ -93,33 +103,147 @@ pub fn rk4(
     f: &Vector3<f64>,
     dt: f64,
 ) -> Result<(Vector3<f64>, Vector3<f64>), SubstepError> {
+    rk4_from(&m.into(), q, dq, Trig::of(q[1]), f, dt).map(|(q, dq, _)| (q, dq))
+}
+
+/// `rk4` with beta's sine and cosine known (`b`), giving the end's too. The stages' and
+/// the end's come from `b` by a small shift (sin_cos_shifted), so a communication step
+/// calls sin_cos once however many substeps it takes. A stage or the end on the other
+/// side of a multiple of pi (sin beta of the other sign) is the singularity too: a
+/// trajectory through beta = 0 between stage points must not be stepped over.
+#[inline]
+pub fn rk4_from(
+    k: &Coefficients,
+    q: &Vector3<f64>,
+    dq: &Vector3<f64>,
+    b: Trig,
+    f: &Vector3<f64>,
+    dt: f64,
+) -> Result<(Vector3<f64>, Vector3<f64>, Trig), SubstepError> {
+    match rk4_straight(k, q, dq, b, f, dt) {
+        Some(next) => Ok(next),
+        None => rk4_checked(k, q, dq, b, f, dt),
+    }
+}
+
+/// RK4 in one straight line for the usual substep: every test on the way is gathered
+/// into one flag (no early exit, no call), so the four stages' work can overlap, and the
+/// stage angles' sines come from sines known earlier by the tiny shifts the stage
+/// accelerations add (stage 3 = stage 2 + a1 h2^2 / 2 ... , see below), which keeps the
+/// trigonometry off the stages' dependency chain. None: an approximation or a test does
+/// not hold, and `rk4_checked` takes the substep.
+#[inline(always)]
+fn rk4_straight(
+    k: &Coefficients,
+    q: &Vector3<f64>,
+    dq: &Vector3<f64>,
+    b: Trig,
+    f: &Vector3<f64>,
+    dt: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>, Trig)> {
+    use dynamics::{sin_cos_nudged as nudge, sin_cos_series as series};
     let h2 = 0.5 * dt;
-    let b = q[1];
-    let (s, c) = b.sin_cos();
-    let stage = |d: f64, v: &Vector3<f64>| stage(m, b, s, c, d, v, f);
-    let a1 = dynamics::acceleration_sc(m, b, s, c, dq, f)?;
-    let (q2, v2) = (q + dq * h2, dq + a1 * h2);
-    let a2 = stage(q2[1] - b, &v2)?;
-    let (q3, v3) = (q + v2 * h2, dq + a2 * h2);
-    let a3 = stage(q3[1] - b, &v3)?;
-    let (q4, v4) = (q + v3 * dt, dq + a3 * dt);
-    let a4 = stage(q4[1] - b, &v4)?;
-    let s6 = dt / 6.0;
-    let q_end = q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * s6;
-    // No sign test at the end: |d_end| <= MAX_MOVE |sin beta| < |sin beta|, and the
-    // nearest multiple of pi is asin(|sin beta|) >= |sin beta| away, so an accepted end
-    // cannot have crossed one.
-    let d_end = q_end[1] - b;
-    let dq_end = dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * s6;
+    let k2 = k.times(h2);
+    let (s, c) = (b.s, b.c);
+    // Stage angles: beta + dq h2 (stage 2), + (dq + a1 h2) h2 (3), + (dq + a2 h2) dt (4),
+    // and the end beta + dq dt + (a1 + a2 + a3) h2 dt / 3. The parts dq h2 and dq dt do
+    // not wait for any stage; the rest are the tiny nudges.
+    let (d2, dx) = (dq[1] * h2, dq[1] * dt);
+    let (s2, c2) = series(s, c, d2);
+    let (sx, cx) = series(s, c, dx);
+    // The weighted sums of RK4 are kept as they grow (the same order of additions as
+    // v1 + 2 v2 + 2 v3 + v4), so that fewer stage values stay alive in registers.
+    let a1 = dynamics::acceleration_unchecked(&k2, s, c, dq, f);
+    let v2 = dq + a1;
+    let n3 = a1[1] * h2;
+    let mut rates = dq + v2 * 2.0;
+    let (s3, c3) = nudge(s2, c2, n3);
+    let a2 = dynamics::acceleration_unchecked(&k2, s2, c2, &v2, f);
+    let mut accels = a1 + a2 * 2.0;
+    let v3 = dq + a2;
+    let n4 = a2[1] * dt;
+    let ne12 = a1[1] + a2[1];
+    rates += v3 * 2.0;
+    let (s4, c4) = nudge(sx, cx, n4);
+    let a3 = dynamics::acceleration_unchecked(&k2, s3, c3, &v3, f);
+    accels += a3 * 2.0;
+    let v4 = dq + a3 * 2.0;
+    let ne = (ne12 + a3[1]) * (dt * (1.0 / 3.0));
+    rates += v4;
+    let (se, ce) = nudge(sx, cx, ne);
+    let a4 = dynamics::acceleration_unchecked(&k2, s4, c4, &v4, f);
+    accels += a4;
+    let d = rates * (dt * (1.0 / 6.0));
+    let q_end = q + d;
+    let dq_end = dq + accels * (1.0 / 3.0);
+    let finite = (q_end.sum() + dq_end.sum()) * 0.0 == 0.0;
+    let turns = d[0].abs().max(d[1].abs()).max(d[2].abs());
+    // Every stage's sine of beta's sign and not singular; shifts within their series.
+    let side = |sd: f64| (sd * s > 0.0) & (sd.abs() >= SINGULARITY_THRESHOLD);
+    let small = |n: f64| n.abs() < dynamics::NUDGE_RANGE;
+    let ok = (s.abs() >= SINGULARITY_THRESHOLD)
+        & (dx.abs() < dynamics::SERIES_RANGE)
+        & small(n3)
+        & small(n4)
+        & small(ne)
+        & side(s2)
+        & side(s3)
+        & side(s4)
+        & finite
+        & (d[1].abs() <= MAX_MOVE * s.abs())
+        & (turns <= MAX_TURN);
+    let end = Trig {
+        angle: q_end[1],
+        s: se,
+        c: ce,
+    };
+    ok.then_some((q_end, dq_end, end))
+}
+
+/// `rk4_from` with each test where it arises, to say what failed.
+#[cold]
+#[inline(never)]
+fn rk4_checked(
+    k: &Coefficients,
+    q: &Vector3<f64>,
+    dq: &Vector3<f64>,
+    b: Trig,
+    f: &Vector3<f64>,
+    dt: f64,
+) -> Result<(Vector3<f64>, Vector3<f64>, Trig), SubstepError> {
+    let h2 = 0.5 * dt;
+    // Accelerations come times h2 (k2): a dt is then 2 (a h2), exactly.
+    let k2 = k.times(h2);
+    let stage = |d: f64, v: &Vector3<f64>| stage(&k2, b, d, v, f);
+    let a1 = dynamics::acceleration_sc(&k2, b.angle, b.s, b.c, dq, f)?;
+    // Each stage's shift of beta straight from its rate (not as a difference of angles).
+    let v2 = dq + a1;
+    let a2 = stage(dq[1] * h2, &v2)?;
+    let v3 = dq + a2;
+    let a3 = stage(v2[1] * h2, &v3)?;
+    let v4 = dq + a3 * 2.0;
+    let a4 = stage(v3[1] * dt, &v4)?;
+    // dt / 6 (v1 + 2 v2 + 2 v3 + v4), and for the rates (a h2) / 3 = a dt / 6.
+    let d = (dq + v2 * 2.0 + v3 * 2.0 + v4) * (dt * (1.0 / 6.0));
+    let q_end = q + d;
+    let dq_end = dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (1.0 / 3.0);
     // Plain arithmetic on the six numbers (this runs every substep): NaN and infinities
     // fail every comparison below or make the sum NaN.
     let finite = (q_end.sum() + dq_end.sum()) * 0.0 == 0.0;
-    let d = q_end - q;
     let turns = d[0].abs().max(d[1].abs()).max(d[2].abs());
-    if !(finite && d_end.abs() <= MAX_MOVE * s.abs() && turns <= MAX_TURN) {
-        return Err(SubstepError::TooFar { moved: d_end });
+    if !(finite && d[1].abs() <= MAX_MOVE * b.s.abs() && turns <= MAX_TURN) {
+        return Err(SubstepError::TooFar { moved: d[1] });
     }
-    Ok((q_end, dq_end))
+    // No sign test at the end: |d| <= MAX_MOVE |sin beta| < |sin beta|, and the nearest
+    // multiple of pi is asin(|sin beta|) >= |sin beta| away, so an accepted end cannot
+    // have crossed one.
+    let (s, c) = dynamics::sin_cos_shifted(b.angle, b.s, b.c, d[1]);
+    let end = Trig {
+        angle: q_end[1],
+        s,
+        c,
+    };
+    Ok((q_end, dq_end, end))
 }
 
 /// Why a substep could not be completed; `after` is how far into it the state got.
@@ -161,23 +285,25 @@ impl Failure {
 }
 
 /// Advances (q, dq) over `dt`: one RK4 substep where it is accepted, else halving
-/// substeps (and doubling them again) until `dt` is covered.
+/// substeps (and doubling them again) until `dt` is covered. `b` is beta's sine and
+/// cosine before and after.
 #[inline]
 pub fn advance(
-    m: Inertia,
+    k: &Coefficients,
     q: &mut Vector3<f64>,
     dq: &mut Vector3<f64>,
+    b: &mut Trig,
     f: &Vector3<f64>,
     dt: f64,
     budget: &mut u32,
 ) -> Result<(), Failure> {
-    let first = match rk4(m, q, dq, f, dt) {
-        Ok(next) => Ok(next),
+    let mut moved = match rk4_from(k, q, dq, *b, f, dt) {
+        Ok((q1, dq1, b1)) => {
+            (*q, *dq, *b) = (q1, dq1, b1);
+            return Ok(());
+        }
         Err(SubstepError::Singular(what)) => return Err(Failure::Singular { after: 0.0, what }),
-        Err(SubstepError::TooFar { moved }) => Err(moved),
-    };
-    let Err(mut moved) = first.map(|(q1, dq1)| (*q, *dq) = (q1, dq1)) else {
-        return Ok(());
+        Err(SubstepError::TooFar { moved }) => moved,
     };
     let (mut done, mut h) = (0.0, 0.5 * dt);
     let shortest = dt * 0.5f64.powi(MAX_HALVINGS);
@@ -193,9 +319,10 @@ pub fn advance(
         *budget -= 1;
         let last = h >= dt - done;
         let h_now = if last { dt - done } else { h };
-        match rk4(m, q, dq, f, h_now) {
-            Ok((q1, dq1)) => {
-                (*q, *dq) = (q1, dq1);
+        // Refined substeps are rare: each starts from a fresh sin_cos.
+        match rk4_from(k, q, dq, Trig::of(q[1]), f, h_now) {
+            Ok((q1, dq1, b1)) => {
+                (*q, *dq, *b) = (q1, dq1, b1);
                 done = if last { dt } else { done + h_now };
                 h = (2.0 * h).min(dt);
             }
@@ -209,4 +336,76 @@ pub fn advance(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seeded states over the whole beta range, usual rates and torques.
+    fn states() -> impl Iterator<Item = (Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..2000).map(move |_| {
+            let mut v = |lo: f64, hi: f64| lo + (hi - lo) * next();
+            (
+                Vector3::new(v(-3.0, 3.0), v(0.05, 3.09), v(-3.0, 3.0)),
+                Vector3::new(v(-8.0, 8.0), v(-8.0, 8.0), v(-8.0, 8.0)),
+                Vector3::new(v(-0.5, 0.5), v(-0.5, 0.5), v(-0.5, 0.5)),
+            )
+        })
+    }
+
+    #[test]
+    fn the_straight_line_substep_equals_the_checked_one_to_rounding() {
+        let k = Coefficients::from(Inertia {
+            ia: 0.01,
+            ic: 0.016,
+        });
+        let mut straight = 0;
+        for (q, dq, f) in states() {
+            let b = Trig::of(q[1]);
+            let checked = rk4_checked(&k, &q, &dq, b, &f, 1e-4).unwrap();
+            let Some(fast) = rk4_straight(&k, &q, &dq, b, &f, 1e-4) else {
+                continue;
+            };
+            straight += 1;
+            assert!((fast.0 - checked.0).amax() < 1e-15, "{q} {dq}");
+            assert!((fast.1 - checked.1).amax() < 1e-13, "{q} {dq}");
+            let (s, c) = fast.0[1].sin_cos();
+            assert!((fast.2.s - s).abs() < 1e-15 && (fast.2.c - c).abs() < 1e-15);
+        }
+        assert!(
+            straight > 1900,
+            "only {straight} of 2000 substeps took the straight path"
+        );
+    }
+
+    #[test]
+    fn the_straight_line_substep_refuses_what_it_cannot_take() {
+        let k = Coefficients::from(Inertia {
+            ia: 0.01,
+            ic: 0.016,
+        });
+        let f = Vector3::zeros();
+        // Fast enough that the angle's shift leaves the series' range; near the singularity.
+        let fast = Vector3::new(0.0, 150.0, 0.0);
+        assert!(rk4_straight(
+            &k,
+            &Vector3::new(0.0, 1.0, 0.0),
+            &fast,
+            Trig::of(1.0),
+            &f,
+            1e-4
+        )
+        .is_none());
+        let q = Vector3::new(0.0, 1e-7, 0.0);
+        assert!(rk4_straight(&k, &q, &Vector3::zeros(), Trig::of(q[1]), &f, 1e-4).is_none());
+        assert!(rk4_from(&k, &q, &Vector3::zeros(), Trig::of(q[1]), &f, 1e-4).is_err());
+    }
 }
