@@ -5,6 +5,10 @@
 //! Evaluation allocates nothing and fires only the rules whose antecedents are both
 //! non-zero (with the PD-like controller of SPEC section 4: at most 2 x 2 = 4 of 21).
 
+mod centroid;
+
+use centroid::Partition;
+
 /// Most sets per variable the engine handles (stack arrays size).
 pub const MAX_SETS: usize = 16;
 
@@ -122,21 +126,28 @@ impl Variable {
 /// "if x1 is set i and x2 is set j". Every combination has a rule.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mamdani {
-    pub x1: Variable,
-    pub x2: Variable,
-    pub output: Variable,
-    pub rules: Vec<Vec<usize>>,
+    x1: Variable,
+    x2: Variable,
+    output: Variable,
+    rules: Vec<Vec<usize>>,
     /// Output grid points for one resolution, made ahead so that evaluations need not
-    /// compute them (see `with_grid`).
-    pub grid: Grid,
+    /// compute them.
+    grid: Grid,
+    /// The output sets as a partition, whose centroid has a closed form (None: they are
+    /// not one, and the aggregate is scanned point by point).
+    partition: Option<Partition>,
+    /// The inputs ready for evaluation, and the rule table flat (row j: x2 is set j).
+    in1: Input,
+    in2: Input,
+    table: Vec<u8>,
 }
 
 /// The output grid of `points` points over [min, max], precomputed.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Grid {
-    pub min: f64,
-    pub max: f64,
-    pub values: Vec<f64>,
+struct Grid {
+    min: f64,
+    max: f64,
+    values: Vec<f64>,
 }
 
 /// Grid point p of n over [umin, umax], as ((m - p) umin + p umax) / m with m = n - 1:
@@ -148,23 +159,102 @@ fn grid_point(umin: f64, umax: f64, m: f64, inv_m: f64, p: usize) -> f64 {
     (umin * (m - p) + umax * p) * inv_m
 }
 
-/// Non-zero memberships of `x` in the sets of `v`: (set index, degree), at most MAX_SETS.
-fn fuzzify(v: &Variable, x: f64, out: &mut [(usize, f64); MAX_SETS]) -> usize {
-    let mut n = 0;
-    for (i, s) in v.sets.iter().enumerate() {
-        let mu = s.membership(x);
-        if mu > 0.0 && n < MAX_SETS {
-            out[n] = (i, mu);
-            n += 1;
+/// A triangle with its slopes inverted, for fuzzification by products.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Ramp {
+    a: f64,
+    b: f64,
+    c: f64,
+    up: f64,
+    down: f64,
+}
+
+impl Ramp {
+    fn new(t: &Triangle) -> Ramp {
+        Ramp {
+            a: t.a,
+            b: t.b,
+            c: t.c,
+            up: 1.0 / (t.b - t.a),
+            down: 1.0 / (t.c - t.b),
         }
     }
-    n
+    /// The lower of the rising and the falling line, floored at 0: no branches (the
+    /// inputs change every call, and mispredicted branches cost more than the lines).
+    #[inline]
+    fn membership(&self, x: f64) -> f64 {
+        let (rise, fall) = ((x - self.a) * self.up, (self.c - x) * self.down);
+        let mu = if rise < fall { rise } else { fall };
+        if mu > 0.0 {
+            mu
+        } else {
+            0.0
+        }
+    }
+}
+
+/// An input variable ready for evaluation: its universe and its sets as ramps.
+#[derive(Clone, Debug, PartialEq)]
+struct Input {
+    min: f64,
+    max: f64,
+    ramps: Vec<Ramp>,
+}
+
+impl Input {
+    fn new(v: &Variable) -> Input {
+        Input {
+            min: v.min,
+            max: v.max,
+            ramps: v.sets.iter().map(Ramp::new).collect(),
+        }
+    }
+    /// The non-zero memberships of `x` (clipped to the universe): (set index, degree),
+    /// and how many. Compacted without branches: each set is written at the next place,
+    /// which moves on only for a non-zero degree.
+    #[inline]
+    fn fuzzify(&self, x: f64, out: &mut [(usize, f64); MAX_SETS]) -> usize {
+        let x = x.clamp(self.min, self.max);
+        let mut n = 0;
+        for (i, r) in self.ramps.iter().enumerate() {
+            let mu = r.membership(x);
+            if mu > 0.0 {
+                out[n % MAX_SETS] = (i, mu);
+                n += 1;
+            }
+        }
+        n.min(MAX_SETS)
+    }
 }
 
 impl Mamdani {
-    /// Precomputes the output grid for `resolution` points (evaluations at other
-    /// resolutions compute theirs as they go).
-    pub fn with_grid(mut self, resolution: usize) -> Mamdani {
+    /// The engine, with its output grid precomputed for `resolution` points (evaluations
+    /// at other resolutions compute theirs as they go).
+    pub fn new(
+        x1: Variable,
+        x2: Variable,
+        output: Variable,
+        rules: Vec<Vec<usize>>,
+        resolution: usize,
+    ) -> Mamdani {
+        let partition = Partition::of(&output, resolution);
+        // Set indices fit in a byte (MAX_SETS); `validate` reports larger tables.
+        let table = rules.iter().flatten().map(|&k| k.min(255) as u8).collect();
+        Mamdani {
+            in1: Input::new(&x1),
+            in2: Input::new(&x2),
+            table,
+            x1,
+            x2,
+            output,
+            rules,
+            grid: Grid::default(),
+            partition,
+        }
+        .with_grid(resolution)
+    }
+
+    fn with_grid(mut self, resolution: usize) -> Mamdani {
         let n = resolution.max(2);
         let m = (n - 1) as f64;
         let (umin, umax) = (self.output.min, self.output.max);
@@ -210,21 +300,31 @@ impl Mamdani {
     pub fn infer(&self, x1: f64, x2: f64, resolution: usize) -> f64 {
         let mut m1 = [(0, 0.0); MAX_SETS];
         let mut m2 = [(0, 0.0); MAX_SETS];
-        let n1 = fuzzify(&self.x1, self.x1.clip(x1), &mut m1);
-        let n2 = fuzzify(&self.x2, self.x2.clip(x2), &mut m2);
+        let n1 = self.in1.fuzzify(x1, &mut m1);
+        let n2 = self.in2.fuzzify(x2, &mut m2);
+        let width = self.in1.ramps.len();
         // Clip level of each output set: max over the fired rules of min(antecedents).
         let mut level = [0.0f64; MAX_SETS];
-        let mut fired = false;
         for &(j, mu2) in &m2[..n2] {
             for &(i, mu1) in &m1[..n1] {
-                let k = self.rules[j][i];
-                level[k] = level[k].max(mu1.min(mu2));
-                fired = true;
+                let k = self.table[j * width + i] as usize % MAX_SETS;
+                let fire = if mu1 < mu2 { mu1 } else { mu2 };
+                level[k] = if fire > level[k] { fire } else { level[k] };
             }
         }
+        let fired = n1 > 0 && n2 > 0;
         if !fired {
             return 0.0;
         }
+        if let Some(p) = &self.partition {
+            return p.centroid(&level[..self.output.sets.len()], resolution);
+        }
+        self.scanned_centroid(&level, resolution)
+    }
+
+    /// The centroid of the aggregate of the output sets clipped at `level`, point by
+    /// point over the grid (any output sets).
+    fn scanned_centroid(&self, level: &[f64; MAX_SETS], resolution: usize) -> f64 {
         // Only the clipped sets matter (at most one per fired rule), and the aggregate is
         // zero outside their supports: scan only there. Slopes are inverted once here, so
         // the scan multiplies instead of divides.
@@ -319,26 +419,25 @@ pub fn pd_like() -> Mamdani {
         vec![PB, PM, PS, Z, NS, NM, NB], // de = Z
         vec![Z, NS, NM, NB, NB, NB, NB], // de = P
     ];
-    Mamdani {
-        x1: Variable {
+    Mamdani::new(
+        Variable {
             min: -0.1,
             max: 0.1,
             sets: e_sets,
         },
-        x2: Variable {
+        Variable {
             min: -1.0,
             max: 1.0,
             sets: de_sets,
         },
-        output: Variable {
+        Variable {
             min: -1.5,
             max: 1.5,
             sets: out_sets,
         },
         rules,
-        grid: Grid::default(),
-    }
-    .with_grid(101)
+        101,
+    )
 }
 
 #[cfg(test)]
@@ -368,10 +467,8 @@ mod tests {
             for j in -12..=12 {
                 let (e, de) = (i as f64 * 0.011, j as f64 * 0.1);
                 let (a, b) = (f.infer(e, de, 101), f.infer(-e, -de, 101));
-                assert!(
-                    (a + b).abs() < 1e-12,
-                    "F({e}, {de}) = {a}, F(-e, -de) = {b}"
-                );
+                // Exactly, to the last bit.
+                assert_eq!(b, -a, "F({e}, {de}) = {a}, F(-e, -de) = {b}");
             }
         }
     }
@@ -393,16 +490,65 @@ mod tests {
         let f = pd_like();
         let mut m = [(0, 0.0); MAX_SETS];
         for k in -100..=100 {
-            assert!(fuzzify(&f.x1, k as f64 * 0.001, &mut m) <= 2);
-            assert!(fuzzify(&f.x2, k as f64 * 0.01, &mut m) <= 2);
+            assert!(f.in1.fuzzify(k as f64 * 0.001, &mut m) <= 2);
+            assert!(f.in2.fuzzify(k as f64 * 0.01, &mut m) <= 2);
         }
+    }
+
+    #[test]
+    fn the_closed_form_centroid_equals_the_scan() {
+        let f = pd_like();
+        assert!(
+            f.partition.is_some(),
+            "the PD-like output sets are a partition"
+        );
+        let mut scan = f.clone();
+        scan.partition = None;
+        let mut worst = 0.0f64;
+        for resolution in [2, 3, 4, 57, 100, 101, 1001] {
+            for i in -60..=60 {
+                for j in -30..=30 {
+                    let (e, de) = (i as f64 * 0.00191, j as f64 * 0.0373);
+                    let (a, b) = (f.infer(e, de, resolution), scan.infer(e, de, resolution));
+                    worst = worst.max((a - b).abs());
+                    assert!(
+                        (a - b).abs() < 1e-13,
+                        "F({e}, {de}) at {resolution}: {a} vs {b}"
+                    );
+                    assert_eq!(f.infer(-e, -de, resolution), -a, "odd at {resolution}");
+                }
+            }
+        }
+        assert!(
+            worst > 0.0,
+            "the two methods differ in rounding, as they should"
+        );
+    }
+
+    #[test]
+    fn output_sets_that_are_no_partition_are_scanned() {
+        let f = pd_like();
+        let mut out = f.output.clone();
+        out.sets[3] = Triangle::new(-0.4, 0.1, 0.5);
+        assert!(Partition::of(&out, 101).is_none());
+        out.sets[3] = Triangle::centred(0.0, 0.5);
+        assert!(Partition::of(&out, 101).is_some());
+        out.min = -1.6;
+        assert!(
+            Partition::of(&out, 101).is_none(),
+            "the peaks must span the universe"
+        );
     }
 
     #[test]
     fn no_rule_fired_gives_zero() {
         // An engine whose input sets do not cover the whole universe.
-        let mut f = pd_like();
-        f.x1.sets = vec![Triangle::new(0.05, 0.07, 0.09); 7];
+        let f = pd_like();
+        let x1 = Variable {
+            sets: vec![Triangle::new(0.05, 0.07, 0.09); 7],
+            ..f.x1.clone()
+        };
+        let f = Mamdani::new(x1, f.x2, f.output, f.rules, 101);
         assert_eq!(f.infer(-0.05, 0.0, 101), 0.0);
     }
 

@@ -1,0 +1,204 @@
+//! The discrete centroid in closed form for the common case of output sets that form a
+//! symmetric triangular partition (each set's feet are its neighbours' peaks, the first
+//! and last peaks are the universe's ends, the sets mirror about 0): between two peaks
+//! the aggregate is at most four linear pieces, and over the grid points of a piece the
+//! sums of mu and p mu are sums of integers 1, p, p^2 (exact) times two coefficients.
+//!
+//! Exact odd symmetry by construction: the half of the grid below 0 and the mirror image
+//! of the half above it go through the same arithmetic (the right half as the left half
+//! of the mirrored aggregate), so mirrored inputs swap the two results exactly.
+
+use super::{Triangle, Variable, MAX_SETS};
+
+/// An output variable whose sets form a symmetric triangular partition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Partition {
+    /// Peaks b_k, ascending; the universe is [b_0, b_last] with b_0 = -b_last.
+    peaks: Vec<f64>,
+    /// Each set's membership of u = 0, the centre point of grids with an odd count.
+    at_centre: Vec<f64>,
+    /// The peaks' grid positions for the resolution the engine was made for.
+    layout: Layout,
+}
+
+/// Relative tolerance of the shape test (the closed form assumes it exactly).
+const SHAPE: f64 = 1e-12;
+
+/// The peaks' positions on a grid of `points` points (index units), and the reciprocal
+/// widths of the intervals between them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Layout {
+    points: usize,
+    at: [f64; MAX_SETS],
+    inv_width: [f64; MAX_SETS],
+}
+
+impl Layout {
+    fn new(peaks: &[f64], points: usize) -> Layout {
+        let (umin, umax) = (peaks[0], peaks[peaks.len() - 1]);
+        let scale = (points - 1) as f64 / (umax - umin);
+        let mut l = Layout {
+            points,
+            at: [0.0; MAX_SETS],
+            inv_width: [0.0; MAX_SETS],
+        };
+        for (k, b) in peaks.iter().enumerate() {
+            l.at[k] = (b - umin) * scale;
+        }
+        for k in 1..peaks.len() {
+            l.inv_width[k - 1] = 1.0 / (l.at[k] - l.at[k - 1]);
+        }
+        l
+    }
+}
+
+impl Partition {
+    /// The partition the output sets of `v` form, if they do, laid out for a grid of
+    /// `points` points.
+    pub fn of(v: &Variable, points: usize) -> Option<Partition> {
+        let s = &v.sets;
+        let close = |x: f64, y: f64| (x - y).abs() <= SHAPE * (v.max - v.min);
+        let n = s.len();
+        let chained = (0..n.saturating_sub(1))
+            .all(|k| close(s[k].c, s[k + 1].b) && close(s[k + 1].a, s[k].b));
+        let spans = n >= 2 && close(s[0].b, v.min) && close(s[n - 1].b, v.max);
+        let mirrored = close(v.min, -v.max) && (0..n).all(|k| mirror(&s[k], &s[n - 1 - k], close));
+        let peaks: Vec<f64> = s.iter().map(|t| t.b).collect();
+        (chained && spans && mirrored).then(|| Partition {
+            layout: Layout::new(&peaks, points.max(2)),
+            peaks,
+            at_centre: s.iter().map(|t| t.membership(0.0)).collect(),
+        })
+    }
+
+    /// sum(u mu(u)) / sum(mu(u)) over the `n`-point grid of the universe, for the
+    /// aggregate of the sets clipped at `level` (max of the clipped sets); 0 if it is 0.
+    pub fn centroid(&self, level: &[f64], n: usize) -> f64 {
+        let points = n.max(2);
+        let other;
+        let layout = if points == self.layout.points {
+            &self.layout
+        } else {
+            other = Layout::new(&self.peaks, points);
+            &other
+        };
+        let last = self.peaks.len() - 1;
+        let umin = self.peaks[0];
+        let du = (self.peaks[last] - umin) / (points - 1) as f64;
+        let half = 0.5 * (points - 1) as f64;
+        let (dl, ml) = half_sums(layout, last, |k| level[k], half);
+        let (dr, mr) = half_sums(layout, last, |k| level[last - k], half);
+        // The centre point u = 0 (odd point counts) weighs in the denominator only.
+        let centre = if points % 2 == 1 {
+            let at = |(m, l): (&f64, &f64)| if m < l { *m } else { *l };
+            self.at_centre.iter().zip(level).map(at).fold(0.0, f64::max)
+        } else {
+            0.0
+        };
+        // sum u mu = umin sum mu + du sum p mu, the right half in mirrored coordinates.
+        let (nl, nr) = (umin * dl + du * ml, umin * dr + du * mr);
+        let den = (dl + dr) + centre;
+        if den > 0.0 {
+            (nl - nr) / den
+        } else {
+            0.0
+        }
+    }
+}
+
+/// (sum mu, sum p mu) over the grid points p < `half` of the aggregate with the levels
+/// `level(k)` (k = 0..=last).
+#[inline]
+fn half_sums(l: &Layout, last: usize, level: impl Fn(usize) -> f64, half: f64) -> (f64, f64) {
+    let mut sums = Sums::default();
+    for k in 0..last {
+        if l.at[k] >= half {
+            break;
+        }
+        let (lk, lk1) = (level(k), level(k + 1));
+        if lk != 0.0 || lk1 != 0.0 {
+            let edges = Edges {
+                p0: l.at[k],
+                p1: l.at[k + 1],
+                inv_w: l.inv_width[k],
+            };
+            edges.sums(lk, lk1, half, &mut sums);
+        }
+    }
+    (sums.mu, sums.p_mu)
+}
+
+fn mirror(t: &Triangle, u: &Triangle, close: impl Fn(f64, f64) -> bool) -> bool {
+    close(t.a, -u.c) && close(t.b, -u.b) && close(t.c, -u.a)
+}
+
+#[derive(Default)]
+struct Sums {
+    mu: f64,
+    p_mu: f64,
+}
+
+/// The stretch between two neighbouring peaks at grid positions p0 < p1: the falling
+/// edge F = (p1 - p) / w of set k and the rising edge R = (p - p0) / w of set k + 1.
+struct Edges {
+    p0: f64,
+    p1: f64,
+    inv_w: f64,
+}
+
+impl Edges {
+    /// Adds the sums over the grid points in [p0, p1) below `end` of the aggregate of F
+    /// clipped at lk and R clipped at lk1: at most four linear pieces.
+    #[inline]
+    fn sums(&self, lk: f64, lk1: f64, end: f64, sums: &mut Sums) {
+        let (p0, p1) = (self.p0, self.p1);
+        let w = p1 - p0;
+        // Where the envelope passes from set k to set k + 1: F = R at the middle, or
+        // where the lower level meets the other set's edge.
+        let switch = if lk.min(lk1) >= 0.5 {
+            p0 + 0.5 * w
+        } else if lk <= lk1 {
+            p0 + lk * w
+        } else {
+            p1 - lk1 * w
+        };
+        let plateau_k = (p1 - lk * w).min(switch);
+        let plateau_k1 = (p0 + lk1 * w).max(switch);
+        let mut piece = |from: f64, to: f64, a: f64, b: f64| {
+            add(from, to.min(end), a, b, sums);
+        };
+        piece(p0, plateau_k, lk, 0.0);
+        piece(plateau_k, switch, p1 * self.inv_w, -self.inv_w);
+        piece(switch, plateau_k1, -p0 * self.inv_w, self.inv_w);
+        piece(plateau_k1, p1, lk1, 0.0);
+    }
+}
+
+/// Adds sum mu and sum p mu of mu = a + b p over the integers p in [from, to).
+#[inline]
+fn add(from: f64, to: f64, a: f64, b: f64, sums: &mut Sums) {
+    let (i0, i1) = (ceil(from), ceil(to) - 1);
+    if i1 < i0 {
+        return;
+    }
+    let s0 = (i1 - i0 + 1) as f64;
+    let s1 = ((i0 + i1) * (i1 - i0 + 1) / 2) as f64;
+    let s2 = (squares(i1) - squares(i0 - 1)) as f64;
+    sums.mu += a * s0 + b * s1;
+    sums.p_mu += a * s1 + b * s2;
+}
+
+/// 0^2 + 1^2 + ... + n^2 (0 for n < 0).
+fn squares(n: i64) -> i64 {
+    if n < 0 {
+        0
+    } else {
+        n * (n + 1) * (2 * n + 1) / 6
+    }
+}
+
+/// Ceiling of x >= 0 (grid positions) without libm's ceil, which baseline x86-64 calls.
+fn ceil(x: f64) -> i64 {
+    let i = x as i64;
+    i + ((i as f64) < x) as i64
+}
