@@ -8,6 +8,9 @@
 #[path = "../tests/common/dl.rs"]
 mod dl;
 
+#[path = "fmu_abi/compare.rs"]
+mod compare;
+
 use smc_fmu::fmi::fmi2::*;
 use smc_fmu::model::{Causality, ModelInfo};
 use std::fmt::Write as _;
@@ -186,18 +189,21 @@ fn handle_check(b: &Bench) -> (f64, f64) {
 
 /// Instructions per pass of each hot path (examples/paths under callgrind: the count of N
 /// passes minus that of none, over N). Counts repeat exactly, whatever the machine is doing.
-fn instruction_counts() -> Vec<String> {
+/// `library`: another build's libsmc_fmu.so in the packaged FMUs' place.
+fn instruction_counts(library: Option<&std::path::Path>) -> Vec<String> {
     let exe = dl::fmu_dir()
         .parent()
         .unwrap()
         .join("release/examples/paths");
     let count = |path: &str, n: usize| -> Option<u64> {
-        let out = std::process::Command::new("valgrind")
-            .args(["--tool=callgrind", "--callgrind-out-file=/dev/null"])
+        let mut c = std::process::Command::new("valgrind");
+        c.args(["--tool=callgrind", "--callgrind-out-file=/dev/null"])
             .arg(&exe)
-            .args([path, &n.to_string()])
-            .output()
-            .ok()?;
+            .args([path, &n.to_string()]);
+        if let Some(lib) = library {
+            c.env("SMC_FMU_LIBRARY", lib);
+        }
+        let out = c.output().ok()?;
         let text = String::from_utf8_lossy(&out.stderr);
         let at = text.find("Collected : ")? + "Collected : ".len();
         text[at..].split_whitespace().next()?.parse().ok()
@@ -250,11 +256,12 @@ fn targets_met(md: &str) -> Vec<String> {
             verdict(x <= limit)
         ));
     };
+    // Issue 14's limits (the earlier, looser ones are implied by these).
     push(
         "plant fmi2DoStep, h = 1 ms",
         row(md, "SphericalMotor |")[0],
         "ns",
-        1000.0,
+        550.0,
     );
     for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
         push(
@@ -264,20 +271,38 @@ fn targets_met(md: &str) -> Vec<String> {
             100.0,
         );
     }
-    push(
-        "FuzzySMC set inputs + get outputs + doStep",
-        row(md, "FuzzySMC |")[1],
-        "ns",
-        1000.0,
-    );
-    for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
+    for (c, limit) in [
+        ("SMC", 100.0),
+        ("SaturationSMC", 100.0),
+        ("PDParallelSMC", 100.0),
+        ("FuzzySMC", 300.0),
+    ] {
+        push(
+            &format!("{c} set inputs + get outputs + doStep"),
+            row(md, &format!("{c} |"))[1],
+            "ns",
+            limit,
+        );
+    }
+    for (c, limit) in [
+        ("SMC", 5.5),
+        ("SaturationSMC", 15.0),
+        ("PDParallelSMC", 15.0),
+        ("FuzzySMC", 7.5),
+    ] {
         push(
             &format!("closed loop with {c}, 8 s at 1 ms"),
             row(md, &format!("SphericalMotor + {c} |"))[0],
             "ms",
-            15.0,
+            limit,
         );
     }
+    push(
+        "fmi2SetReal of 6 inputs (SMC)",
+        row(md, "SetReal 6 |")[0],
+        "ns",
+        15.0,
+    );
     push(
         "handle check per call",
         row(md, "registry lookup")[0],
@@ -453,7 +478,19 @@ fn main() {
         100.0 * lookup / cheapest
     ));
     line(String::new());
-    for l in instruction_counts() {
+    for l in instruction_counts(None) {
+        line(l);
+    }
+    line(String::new());
+    line("| fmi2SetReal of the 6 measured inputs q, dq (SMC) | ns |".into());
+    line("|---|---|".into());
+    let six = (0..7)
+        .map(|_| compare::set_six(&benches[1], 200_000))
+        .fold(f64::INFINITY, f64::min);
+    line(format!("| SetReal 6 | {six:.2} |"));
+    line(String::new());
+    let baseline = std::env::var_os("SMC_FMU_BASELINE").map(std::path::PathBuf::from);
+    for l in compare::report(baseline.as_deref()) {
         line(l);
     }
     line(String::new());

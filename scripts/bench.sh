@@ -9,7 +9,21 @@ source scripts/toolchains.sh build
 cargo run --release --bin package
 cargo build --release --lib # the native build, compared with the portable one in the FMUs
 cargo build --release --example paths # the hot paths, run under callgrind for instruction counts
-cargo bench --bench fmu_abi
+cargo build --release --example plant_state # the plant's state after 8 s, for the comparison
+# The library as it was when the performance issue (14) was filed, for the before/now
+# tables: that commit's source, built here the same way (host build, release profile).
+baseline_rev=a76c471
+baseline="$root/target/baseline"
+if [ ! -f "$baseline/target/release/libsmc_fmu.so" ]; then
+  rm -rf "$baseline" && mkdir -p "$baseline/src"
+  git -C "$root" archive "$baseline_rev" | tar -x -C "$baseline/src"
+  # RUSTFLAGS set (empty) overrides this project's .cargo/config.toml, which the build
+  # would otherwise find above the baseline's directory: that commit had no such flags.
+  RUSTFLAGS="" CARGO_TARGET_DIR="$baseline/target" \
+    cargo build --release --lib --manifest-path "$baseline/src/Cargo.toml"
+fi
+SMC_FMU_BASELINE="$baseline/target/release/libsmc_fmu.so" SMC_FMU_BASELINE_REV="$baseline_rev" \
+  cargo bench --bench fmu_abi
 cp target/bench-results.md results/bench.md
 python3 scripts/readme.py bench results/bench.md
 echo "wrote results/bench.md and README.md's performance block"

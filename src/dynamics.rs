@@ -95,6 +95,23 @@ pub fn velocity_terms(m: Inertia, beta: f64, dq: &Vector3<f64>) -> Vector3<f64> 
     velocity_terms_sc(m, s, c, dq)
 }
 
+/// tau = H(q) ddq + B(q) v1 + C(q) v2, with one sin_cos of beta for both terms.
+pub fn inverse_dynamics(
+    m: Inertia,
+    beta: f64,
+    ddq: &Vector3<f64>,
+    dq: &Vector3<f64>,
+) -> Vector3<f64> {
+    let (s, c) = beta.sin_cos();
+    let h13 = m.ic * c;
+    let h_ddq = Vector3::new(
+        (m.ia * s * s + m.ic * c * c) * ddq[0] + h13 * ddq[2],
+        m.ia * ddq[1],
+        h13 * ddq[0] + m.ic * ddq[2],
+    );
+    h_ddq + velocity_terms_sc(m, s, c, dq)
+}
+
 /// `velocity_terms` with s = sin beta, c = cos beta already known.
 fn velocity_terms_sc(m: Inertia, s: f64, c: f64, dq: &Vector3<f64>) -> Vector3<f64> {
     let (da, db, dg) = (dq[0], dq[1], dq[2]);
@@ -336,6 +353,17 @@ mod tests {
                 tau[i]
             );
         }
+    }
+
+    #[test]
+    fn inverse_dynamics_is_h_ddq_plus_the_velocity_terms() {
+        let (beta, ddq, dq) = (
+            0.9,
+            Vector3::new(0.3, -0.5, 0.7),
+            Vector3::new(1.5, -0.7, 2.2),
+        );
+        let expected = mass_matrix(M, beta) * ddq + velocity_terms(M, beta, &dq);
+        assert!((inverse_dynamics(M, beta, &ddq, &dq) - expected).norm() < 1e-15);
     }
 
     #[test]

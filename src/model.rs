@@ -199,6 +199,12 @@ pub trait Model: Clone + Send + 'static {
         Ok(())
     }
 
+    /// Whether `check` may refuse a value of `vr`. false lets the FMI layer's fast path
+    /// skip the call; each model's tests check that such variables take any number.
+    fn checks(_vr: usize) -> bool {
+        true
+    }
+
     /// Takes the initial state from the parameters at `time` (the start time). Called in
     /// initialization mode whenever an output is read after a change, and on leaving it.
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
@@ -257,6 +263,7 @@ pub trait Model: Clone + Send + 'static {
 pub trait DynModel {
     fn info(&self) -> &'static ModelInfo;
     fn check(&self, vr: usize, value: f64) -> Result<(), String>;
+    fn checks(&self, vr: usize) -> bool;
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult;
@@ -281,6 +288,9 @@ impl<M: Model> DynModel for M {
     }
     fn check(&self, vr: usize, value: f64) -> Result<(), String> {
         Model::check(self, vr, value)
+    }
+    fn checks(&self, vr: usize) -> bool {
+        M::checks(vr)
     }
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
         Model::initialize(self, vars, time)

@@ -45,8 +45,7 @@ pub fn evaluate(
         s += k.component_mul(integral);
         ddq -= k.component_mul(&e);
     }
-    let tau_eq =
-        dynamics::mass_matrix(model, q[1]) * ddq + dynamics::velocity_terms(model, q[1], dq);
+    let tau_eq = dynamics::inverse_dynamics(model, q[1], &ddq, dq);
     Sliding { e, de, s, tau_eq }
 }
 

@@ -142,6 +142,7 @@ impl Instance {
         log_sink: LogSink,
     ) -> Instance {
         let info = model.info();
+        let access = values::access_table(info, model.as_ref());
         let mut inst = Instance {
             info,
             rules,
@@ -160,7 +161,7 @@ impl Instance {
                 .filter(|v| v.ty == VarType::Real && v.causality.is_computed())
                 .map(|v| v.vr)
                 .collect(),
-            access: values::access_table(info),
+            access,
             calls: info.log_categories.iter().position(|c| c.0 == "logCalls"),
         };
         // loggingOn turns on every category but the per-call trace: importers built on the

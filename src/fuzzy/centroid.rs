@@ -31,6 +31,8 @@ struct Layout {
     points: usize,
     at: [f64; MAX_SETS],
     inv_width: [f64; MAX_SETS],
+    /// The prefix sums at each peak (below the half of the grid).
+    prefix: [Prefix; MAX_SETS],
 }
 
 impl Layout {
@@ -41,9 +43,12 @@ impl Layout {
             points,
             at: [0.0; MAX_SETS],
             inv_width: [0.0; MAX_SETS],
+            prefix: [Prefix::at(0.0); MAX_SETS],
         };
+        let half = 0.5 * (points - 1) as f64;
         for (k, b) in peaks.iter().enumerate() {
             l.at[k] = (b - umin) * scale;
+            l.prefix[k] = Prefix::at(min(l.at[k], half));
         }
         for k in 1..peaks.len() {
             l.inv_width[k - 1] = 1.0 / (l.at[k] - l.at[k - 1]);
@@ -121,6 +126,7 @@ fn half_sums(l: &Layout, last: usize, level: impl Fn(usize) -> f64, half: f64) -
                 p0: l.at[k],
                 p1: l.at[k + 1],
                 inv_w: l.inv_width[k],
+                ends: (&l.prefix[k], &l.prefix[k + 1]),
             };
             edges.sums(lk, lk1, half, &mut sums);
         }
@@ -140,64 +146,98 @@ struct Sums {
 
 /// The stretch between two neighbouring peaks at grid positions p0 < p1: the falling
 /// edge F = (p1 - p) / w of set k and the rising edge R = (p - p0) / w of set k + 1.
-struct Edges {
+struct Edges<'a> {
     p0: f64,
     p1: f64,
     inv_w: f64,
+    /// The prefix sums at p0 and p1 (below `end`), made with the layout.
+    ends: (&'a Prefix, &'a Prefix),
 }
 
-impl Edges {
+impl Edges<'_> {
     /// Adds the sums over the grid points in [p0, p1) below `end` of the aggregate of F
-    /// clipped at lk and R clipped at lk1: at most four linear pieces.
+    /// clipped at lk and R clipped at lk1: four linear pieces (some may be empty) between
+    /// five ascending boundaries, each piece's sums the difference of the prefix sums at
+    /// its ends. No branches: the levels change with every input.
     #[inline]
     fn sums(&self, lk: f64, lk1: f64, end: f64, sums: &mut Sums) {
         let (p0, p1) = (self.p0, self.p1);
         let w = p1 - p0;
         // Where the envelope passes from set k to set k + 1: F = R at the middle, or
         // where the lower level meets the other set's edge.
-        let switch = if lk.min(lk1) >= 0.5 {
-            p0 + 0.5 * w
-        } else if lk <= lk1 {
-            p0 + lk * w
+        let switch = if lk <= lk1 {
+            p0 + min(lk, 0.5) * w
         } else {
-            p1 - lk1 * w
+            p1 - min(lk1, 0.5) * w
         };
-        let plateau_k = (p1 - lk * w).min(switch);
-        let plateau_k1 = (p0 + lk1 * w).max(switch);
-        let mut piece = |from: f64, to: f64, a: f64, b: f64| {
-            add(from, to.min(end), a, b, sums);
-        };
-        piece(p0, plateau_k, lk, 0.0);
-        piece(plateau_k, switch, p1 * self.inv_w, -self.inv_w);
-        piece(switch, plateau_k1, -p0 * self.inv_w, self.inv_w);
-        piece(plateau_k1, p1, lk1, 0.0);
+        let plateau_k = min(p1 - lk * w, switch);
+        let plateau_k1 = max(p0 + lk1 * w, switch);
+        let inner = [plateau_k, switch, plateau_k1].map(|x| Prefix::at(min(x, end)));
+        let at = [self.ends.0, &inner[0], &inner[1], &inner[2], self.ends.1];
+        let iw = self.inv_w;
+        let lines = [(lk, 0.0), (p1 * iw, -iw), (-p0 * iw, iw), (lk1, 0.0)];
+        for (j, (a, b)) in lines.into_iter().enumerate() {
+            let (n, s1, s2) = (
+                at[j + 1].n - at[j].n,
+                at[j + 1].s1 - at[j].s1,
+                at[j + 1].s2 - at[j].s2,
+            );
+            sums.mu += a * n + b * s1;
+            sums.p_mu += a * s1 + b * s2;
+        }
     }
 }
 
-/// Adds sum mu and sum p mu of mu = a + b p over the integers p in [from, to).
-#[inline]
-fn add(from: f64, to: f64, a: f64, b: f64, sums: &mut Sums) {
-    let (i0, i1) = (ceil(from), ceil(to) - 1);
-    if i1 < i0 {
-        return;
-    }
-    let s0 = (i1 - i0 + 1) as f64;
-    let s1 = ((i0 + i1) * (i1 - i0 + 1) / 2) as f64;
-    let s2 = (squares(i1) - squares(i0 - 1)) as f64;
-    sums.mu += a * s0 + b * s1;
-    sums.p_mu += a * s1 + b * s2;
-}
-
-/// 0^2 + 1^2 + ... + n^2 (0 for n < 0).
-fn squares(n: i64) -> i64 {
-    if n < 0 {
-        0
+/// Comparisons, not f64::min/max: no NaN reaches here, and those handle NaN at a cost.
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
     } else {
-        n * (n + 1) * (2 * n + 1) / 6
+        b
     }
+}
+
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// Count, sum and sum of squares of the integers 0 <= p < x (x >= 0): whole numbers below
+/// 2^53 for the grids here (x < 2^17), so exact in f64 and their differences too.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Prefix {
+    n: f64,
+    s1: f64,
+    s2: f64,
+}
+
+impl Prefix {
+    #[inline]
+    fn at(x: f64) -> Prefix {
+        let n = ceil(x) as f64;
+        Prefix {
+            n,
+            s1: n * (n - 1.0) * 0.5,
+            s2: exact_sixth((n - 1.0) * n * (2.0 * n - 1.0)),
+        }
+    }
+}
+
+/// y / 6 for a multiple y of 6 below 2^53: the product with 1/6 is within an ulp, and
+/// adding and subtracting 1.5 2^52 rounds it to the whole number it is.
+#[inline(always)]
+fn exact_sixth(y: f64) -> f64 {
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    (y * (1.0 / 6.0) + ROUND) - ROUND
 }
 
 /// Ceiling of x >= 0 (grid positions) without libm's ceil, which baseline x86-64 calls.
+#[inline]
 fn ceil(x: f64) -> i64 {
     let i = x as i64;
     i + ((i as f64) < x) as i64

@@ -210,8 +210,7 @@ impl Input {
         }
     }
     /// The non-zero memberships of `x` (clipped to the universe): (set index, degree),
-    /// and how many. Compacted without branches: each set is written at the next place,
-    /// which moves on only for a non-zero degree.
+    /// and how many.
     #[inline]
     fn fuzzify(&self, x: f64, out: &mut [(usize, f64); MAX_SETS]) -> usize {
         let x = x.clamp(self.min, self.max);
@@ -323,7 +322,9 @@ impl Mamdani {
     }
 
     /// The centroid of the aggregate of the output sets clipped at `level`, point by
-    /// point over the grid (any output sets).
+    /// point over the grid (any output sets). Out of line: its buffers would otherwise
+    /// enlarge every evaluation's stack frame.
+    #[inline(never)]
     fn scanned_centroid(&self, level: &[f64; MAX_SETS], resolution: usize) -> f64 {
         // Only the clipped sets matter (at most one per fired rule), and the aggregate is
         // zero outside their supports: scan only there. Slopes are inverted once here, so

@@ -73,6 +73,10 @@ pub trait Law: Clone + Send + 'static {
     fn check(_vr: usize, _value: f64) -> Result<(), String> {
         Ok(())
     }
+    /// Whether `check` may refuse a value of `vr` (see `Model::checks`).
+    fn checks(_vr: usize) -> bool {
+        false
+    }
     fn torque(&self, vars: &Vars, s: &Sliding) -> Vector3<f64>;
 }
 
@@ -171,6 +175,10 @@ impl<L: Law> Model for Controller<L> {
             return Err("the controller's model inertia must be greater than 0".into());
         }
         L::check(vr, value)
+    }
+
+    fn checks(vr: usize) -> bool {
+        vr == L::VRS.ia_hat || vr == L::VRS.ic_hat || L::checks(vr)
     }
 
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {

@@ -47,3 +47,28 @@ pub fn by_guid(guid: &str) -> Option<&'static ModelEntry> {
 pub fn by_identifier(id: &str) -> Option<&'static ModelEntry> {
     MODELS.iter().find(|e| (e.info)().identifier == id)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::MODELS;
+
+    /// `Model::checks` lets the FMI layer skip `check`: where it says a variable has no
+    /// check, `check` must take any number, and where it has one, refuse some.
+    #[test]
+    fn checks_says_which_variables_check_does_check() {
+        let probes = [0.0, -0.0, -1.0, 1.0, -1e300, 1e300, 5e-324, -5e-324];
+        for e in &MODELS {
+            let model = (e.create)();
+            for v in (e.info)().variables {
+                let refused = probes.iter().any(|&x| model.check(v.vr, x).is_err());
+                assert_eq!(
+                    model.checks(v.vr),
+                    refused,
+                    "{} '{}'",
+                    (e.info)().identifier,
+                    v.name
+                );
+            }
+        }
+    }
+}

@@ -22,8 +22,11 @@ impl Law for Saturation {
     fn new() -> Self {
         Saturation
     }
+    fn checks(vr: usize) -> bool {
+        v::PHI.contains(&vr)
+    }
     fn check(vr: usize, value: f64) -> Result<(), String> {
-        if v::PHI.contains(&vr) && value <= 0.0 {
+        if Self::checks(vr) && value <= 0.0 {
             return Err("the boundary layer thickness phi must be greater than 0".into());
         }
         Ok(())

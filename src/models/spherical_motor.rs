@@ -75,11 +75,14 @@ impl Model for SphericalMotor {
     }
 
     fn check(&self, vr: usize, value: f64) -> Result<(), String> {
-        let positive = [v::IA, v::IC, v::DISTURBANCE_HOLD, v::MAX_SUBSTEP];
-        if positive.contains(&vr) && value <= 0.0 {
+        if Self::checks(vr) && value <= 0.0 {
             return Err("must be greater than 0".into());
         }
         Ok(())
+    }
+
+    fn checks(vr: usize) -> bool {
+        [v::IA, v::IC, v::DISTURBANCE_HOLD, v::MAX_SUBSTEP].contains(&vr)
     }
 
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {

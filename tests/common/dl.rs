@@ -23,11 +23,23 @@ macro_rules! api {
         }
         impl $api {
             pub unsafe fn resolve(handle: *mut c_void) -> $api {
+                Self::resolve_with(handle, true)
+            }
+            /// `strict` false: a function the library lacks (an earlier build's, for a
+            /// comparison) becomes one that aborts the process, saying which, if called.
+            pub unsafe fn resolve_with(handle: *mut c_void, strict: bool) -> $api {
+                extern "C" fn missing() {
+                    eprintln!("called an FMI function the loaded library does not export");
+                    std::process::abort();
+                }
                 $api {
                     $($name: {
                         let sym = CString::new(stringify!($name)).unwrap();
-                        let p = libc::dlsym(handle, sym.as_ptr());
-                        assert!(!p.is_null(), "{} is not exported", stringify!($name));
+                        let mut p = libc::dlsym(handle, sym.as_ptr());
+                        assert!(!strict || !p.is_null(), "{} is not exported", stringify!($name));
+                        if p.is_null() {
+                            p = missing as *mut c_void;
+                        }
                         std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(p)
                     },)*
                     handle,
@@ -163,7 +175,8 @@ impl Fmu {
         Fmu {
             id: id.into(),
             guid,
-            api: unsafe { Api::resolve(handle) },
+            // A replaced library may be an earlier build with fewer functions.
+            api: unsafe { Api::resolve_with(handle, library.is_none()) },
             guid_c,
             dir,
         }

@@ -2,7 +2,7 @@
 //! in which state, value checks, and bringing outputs up to date before they are read.
 
 use super::{Check, Instance, Phase, Status};
-use crate::model::{Causality, ModelInfo, VarInfo, VarType, Variability, TIME};
+use crate::model::{Causality, DynModel, ModelInfo, VarInfo, VarType, Variability, TIME};
 
 /// One variable's checks in a form the hot path tests in a few instructions: its type and
 /// the phases in which it may be set (a bit per phase code); 4 bytes, so an instance's
@@ -11,6 +11,9 @@ use crate::model::{Causality, ModelInfo, VarInfo, VarType, Variability, TIME};
 pub(super) struct Access {
     ty: VarType,
     settable: u16,
+    /// The phases in which any finite number may be set (settable, with no declared
+    /// range and no model check): the common case, tested first.
+    free: u16,
 }
 
 const ALL_PHASES: [Phase; 9] = [
@@ -25,16 +28,21 @@ const ALL_PHASES: [Phase; 9] = [
     Phase::EventMode,
 ];
 
-pub(super) fn access_table(info: &ModelInfo) -> Vec<Access> {
+pub(super) fn access_table(info: &ModelInfo, model: &dyn DynModel) -> Vec<Access> {
     let bit = |p: Phase| 1u16 << (p as u8);
     info.variables
         .iter()
-        .map(|v| Access {
-            ty: v.ty,
-            settable: ALL_PHASES
+        .map(|v| {
+            let settable = ALL_PHASES
                 .iter()
                 .filter(|&&p| settable_in(v, p))
-                .fold(0, |m, &p| m | bit(p)),
+                .fold(0, |m, &p| m | bit(p));
+            let plain = v.min.is_none() && v.max.is_none() && !model.checks(v.vr);
+            Access {
+                ty: v.ty,
+                settable,
+                free: if plain { settable } else { 0 },
+            }
         })
         .collect()
 }
@@ -65,6 +73,17 @@ impl Instance {
         self.access.get(vr as usize).is_some_and(|a| {
             a.ty == ty && a.settable & bit != 0 && in_range(&self.info.variables[vr as usize])
         }) && self.model.check(vr as usize, x).is_ok()
+    }
+
+    /// A value the first test did not pass: a variable with a range or a model check, or
+    /// a refusal (out of line, so that the common loop stays small).
+    #[cold]
+    #[inline(never)]
+    fn set_checked(&mut self, func: &str, ty: VarType, vr: u32, x: Result<f64, String>) -> Check {
+        match x {
+            Ok(x) if self.quick_set_ok(vr, ty, x) => Ok(()),
+            x => Err(self.set_refused(func, ty, vr, x)),
+        }
     }
 
     /// The error of a set of `vr` that the quick checks refused: the first check that
@@ -271,10 +290,17 @@ impl Instance {
             return s;
         }
         let mut any = false;
+        let bit = 1u16 << (self.phase as u8);
+        let free = |access: &[Access], vr: u32, x: f64| {
+            let a = access.get(vr as usize);
+            a.is_some_and(|a| a.ty == ty && a.free & bit != 0) && x.is_finite()
+        };
         for (i, vr) in vrs.clone().enumerate() {
             let x = value(i);
-            if !x.as_ref().is_ok_and(|&x| self.quick_set_ok(vr, ty, x)) {
-                return self.set_refused(func, ty, vr, x);
+            if !matches!(x, Ok(x) if free(&self.access, vr, x)) {
+                if let Err(s) = self.set_checked(func, ty, vr, x) {
+                    return s;
+                }
             }
             any = true;
         }

@@ -1,0 +1,200 @@
+//! This build against an earlier one (SMC_FMU_BASELINE: its libsmc_fmu.so, put into copies
+//! of the packaged FMUs), measured in the same run with the repetitions interleaved, so
+//! that the ratios hold whatever else the machine does; and the plant's state after 8 s
+//! through both (examples/plant_state).
+
+use super::{best, closed_loop, dl, instruction_counts, of_causality, vrs, Bench};
+use smc_fmu::model::Causality;
+use std::path::Path;
+
+/// The full step of the main table: set every input, get every output, fmi2DoStep.
+fn full_step(b: &Bench, steps: usize) -> f64 {
+    let id = b.f.id.as_str();
+    let a = &b.f.api;
+    let inputs = of_causality(id, Causality::Input);
+    let outputs = of_causality(id, Causality::Output);
+    let xin: Vec<f64> = (0..inputs.len()).map(|k| 0.3 + 0.01 * k as f64).collect();
+    let mut xout = vec![0.0f64; outputs.len()];
+    let c = b.instance(&[]);
+    let ns = best(1, steps, || unsafe {
+        for k in 0..steps {
+            (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
+            (a.fmi2GetReal)(c, outputs.as_ptr(), outputs.len(), xout.as_mut_ptr());
+            (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
+        }
+    });
+    unsafe { (a.fmi2FreeInstance)(c) };
+    ns
+}
+
+/// fmi2DoStep of the spinning plant.
+fn plant_step(b: &Bench, steps: usize) -> f64 {
+    let a = &b.f.api;
+    let dq0 = vrs("SphericalMotor", &["dq0[1]", "dq0[2]", "dq0[3]"]);
+    let c = b.instance(&dq0.into_iter().zip([0.5, -0.3, 0.8]).collect::<Vec<_>>());
+    let ns = best(1, steps, || unsafe {
+        for k in 0..steps {
+            (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
+        }
+    });
+    unsafe { (a.fmi2FreeInstance)(c) };
+    ns
+}
+
+/// fmi2SetReal of the 6 measured inputs q, dq of a controller.
+pub fn set_six(b: &Bench, n: usize) -> f64 {
+    let a = &b.f.api;
+    let vr = vrs(
+        &b.f.id,
+        &["q[1]", "q[2]", "q[3]", "dq[1]", "dq[2]", "dq[3]"],
+    );
+    let x = [0.01, 0.8, 0.02, 0.1, -0.1, 0.05];
+    let c = b.instance(&[]);
+    let ns = best(1, n, || unsafe {
+        for _ in 0..n {
+            (a.fmi2SetReal)(c, vr.as_ptr(), 6, x.as_ptr());
+        }
+    });
+    unsafe { (a.fmi2FreeInstance)(c) };
+    ns
+}
+
+/// The same measurement of the two builds, alternately, the best of `reps` each.
+fn interleaved(reps: usize, now: &Bench, before: &Bench, f: impl Fn(&Bench) -> f64) -> (f64, f64) {
+    (0..reps).fold((f64::INFINITY, f64::INFINITY), |(n, b), _| {
+        (n.min(f(now)), b.min(f(before)))
+    })
+}
+
+/// The before/now tables, or why there are none.
+pub fn report(baseline: Option<&Path>) -> Vec<String> {
+    let Some(lib) = baseline.filter(|p| p.is_file()) else {
+        return vec![
+            "No earlier build to compare with: scripts/bench.sh builds one (SMC_FMU_BASELINE)."
+                .into(),
+        ];
+    };
+    let now: Vec<dl::Fmu> = dl::ALL.iter().map(|id| dl::Fmu::load(id)).collect();
+    let before: Vec<dl::Fmu> = dl::ALL
+        .iter()
+        .map(|id| dl::Fmu::load_replaced(id, lib))
+        .collect();
+    let (now, before): (Vec<Bench>, Vec<Bench>) = (
+        now.iter().map(Bench::new).collect(),
+        before.iter().map(Bench::new).collect(),
+    );
+    let rev = std::env::var("SMC_FMU_BASELINE_REV").unwrap_or_else(|_| "the baseline".into());
+    let mut out = vec![
+        format!(
+            "| path, this build vs {rev} (same run, interleaved) | before | now | now / before |"
+        ),
+        "|---|---|---|---|".into(),
+    ];
+    let mut row = |what: String, unit: &str, (n, b): (f64, f64)| {
+        out.push(format!(
+            "| {what} | {b:.2} {unit} | {n:.2} {unit} | {:.3} |",
+            n / b
+        ));
+    };
+    row(
+        "SphericalMotor fmi2DoStep, h = 1 ms".into(),
+        "ns",
+        interleaved(7, &now[0], &before[0], |b| plant_step(b, 20_000)),
+    );
+    for k in 1..now.len() {
+        let what = format!(
+            "{} full step (set inputs + get outputs + doStep)",
+            now[k].f.id
+        );
+        row(
+            what,
+            "ns",
+            interleaved(7, &now[k], &before[k], |b| full_step(b, 20_000)),
+        );
+    }
+    row(
+        "fmi2SetReal of 6 inputs (SMC)".into(),
+        "ns",
+        interleaved(7, &now[1], &before[1], |b| set_six(b, 200_000)),
+    );
+    for k in [1, 4] {
+        let what = format!("closed loop SphericalMotor + {}, 8 s at 1 ms", now[k].f.id);
+        let ms = |p: &[Bench]| best(1, 1, || closed_loop(&p[0], &p[k], 8000)) / 1e6;
+        let (n, b) = (0..7).fold((f64::INFINITY, f64::INFINITY), |(n, b), _| {
+            (n.min(ms(&now)), b.min(ms(&before)))
+        });
+        row(what, "ms", (n, b));
+    }
+    out.push(String::new());
+    let (counts_now, counts_before) = (instruction_counts(None), instruction_counts(Some(lib)));
+    out.push(format!(
+        "| path (callgrind) | instructions per pass, {rev} | now |"
+    ));
+    out.push("|---|---|---|".into());
+    for (n, b) in counts_now.iter().zip(&counts_before).skip(2) {
+        let cells = |l: &str| {
+            l.split('|')
+                .map(str::trim)
+                .filter(|c| !c.is_empty())
+                .map(String::from)
+                .collect::<Vec<_>>()
+        };
+        let (n, b) = (cells(n), cells(b));
+        out.push(format!(
+            "| {} | {} | {} |",
+            n[0],
+            b.get(1).map_or("", |s| s.as_str()),
+            n.get(1).map_or("", |s| s.as_str())
+        ));
+    }
+    out.push(String::new());
+    out.extend(plant_states(lib, &rev));
+    out
+}
+
+/// q and dq after 8 s through each build (examples/plant_state), per scenario.
+fn plant_states(lib: &Path, rev: &str) -> Vec<String> {
+    let exe = dl::fmu_dir()
+        .parent()
+        .unwrap()
+        .join("release/examples/plant_state");
+    let run = |scenario: &str, library: Option<&Path>| -> Option<Vec<f64>> {
+        let mut c = std::process::Command::new(&exe);
+        c.arg(scenario);
+        if let Some(l) = library {
+            c.env("SMC_FMU_LIBRARY", l);
+        }
+        let out = c.output().ok().filter(|o| o.status.success())?;
+        let x: Vec<f64> = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| l.trim().parse().ok())
+            .collect();
+        (x.len() == 6).then_some(x)
+    };
+    let mut out = vec![
+        format!("| plant state after 8 s at 1 ms (examples/plant_state), this build vs {rev} | max abs difference of q [rad] | of dq [rad/s] |"),
+        "|---|---|---|".into(),
+    ];
+    for (scenario, what) in [
+        (
+            "free",
+            "spinning freely (dq0 = (1.5, -0.7, 2.2) rad/s, no torque, no disturbance)",
+        ),
+        (
+            "driven",
+            "the same with a scripted torque and the disturbance on (std 0.3 N m)",
+        ),
+    ] {
+        match (run(scenario, None), run(scenario, Some(lib))) {
+            (Some(n), Some(b)) => {
+                let d =
+                    |r: std::ops::Range<usize>| r.map(|i| (n[i] - b[i]).abs()).fold(0.0, f64::max);
+                out.push(format!("| {what} | {:.1e} | {:.1e} |", d(0..3), d(3..6)));
+            }
+            _ => out.push(format!(
+                "| {what} | not measured: needs `cargo build --release --example plant_state` | |"
+            )),
+        }
+    }
+    out
+}
