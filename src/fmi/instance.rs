@@ -206,10 +206,16 @@ impl Instance {
     }
 
     fn trace(&self, f: impl FnOnce() -> String) {
-        // Checked on every call: the category's index is looked up once.
-        if self.calls.is_some_and(|i| self.log_enabled[i]) {
+        if self.tracing() {
             (self.log_sink)(Status::Ok, "logCalls", &f());
         }
+    }
+
+    /// Whether calls are traced (logCalls on). Checked on every call: the category's
+    /// index is looked up once.
+    #[inline]
+    fn tracing(&self) -> bool {
+        self.calls.is_some_and(|i| self.log_enabled[i])
     }
 
     fn event(&self, f: impl FnOnce() -> String) {

@@ -291,7 +291,21 @@ fn boolean(b: fmi2Boolean) -> Result<f64, String> {
     }
 }
 
-getter!(fmi2GetReal, fmi2Real, VarType::Real, |x| x);
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: size_t,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2GetReal";
+    with_instance(c, F, |inst| {
+        let vrs = try_status!(slice(inst, F, "the value reference array", vr, nvr));
+        let values = try_status!(slice_mut(inst, F, "the value array", value, nvr));
+        inst.get_reals(F, vrs, values)
+    })
+}
+
 getter!(fmi2GetInteger, fmi2Integer, VarType::Integer, |x: f64| x
     as fmi2Integer);
 getter!(
@@ -300,7 +314,21 @@ getter!(
     VarType::Boolean,
     |x| (x != 0.0) as fmi2Boolean
 );
-setter!(fmi2SetReal, fmi2Real, VarType::Real, Ok);
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: size_t,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2SetReal";
+    with_instance(c, F, |inst| {
+        let vrs = try_status!(slice(inst, F, "the value reference array", vr, nvr));
+        let values = try_status!(slice(inst, F, "the value array", value, nvr));
+        inst.set_reals(F, vrs, values)
+    })
+}
+
 setter!(fmi2SetInteger, fmi2Integer, VarType::Integer, |x| Ok(
     f64::from(x)
 ));

@@ -263,6 +263,55 @@ impl Instance {
             .map_err(|e| format!("'{}' = {x}: {e}", v.name))
     }
 
+    /// Whether this call may take a fast path: allowed in this phase and not traced
+    /// (anything else goes the general way, which logs and says what is wrong).
+    #[inline]
+    fn plain_call(&self, allowed: &[Phase]) -> bool {
+        allowed.contains(&self.phase) && !self.tracing()
+    }
+
+    /// `set` for Real values in a slice (fmi2SetReal): the common case, every value free
+    /// (see `Access`), in one tight loop; anything else takes `set`.
+    pub fn set_reals(&mut self, func: &str, vrs: &[u32], values: &[f64]) -> Status {
+        let bit = 1u16 << (self.phase as u8);
+        let free = |(&vr, &x): (&u32, &f64)| {
+            let a = self.access.get(vr as usize);
+            a.is_some_and(|a| a.ty == VarType::Real && a.free & bit != 0) && x.is_finite()
+        };
+        let quick = self.plain_call(self.rules.set)
+            && vrs.len() == values.len()
+            && vrs.iter().zip(values).all(free);
+        if !quick {
+            return self.set(func, VarType::Real, vrs.iter().copied(), |i| Ok(values[i]));
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            self.vars.set(vr as usize, x);
+        }
+        self.dirty |= !vrs.is_empty();
+        Status::Ok
+    }
+
+    /// `get` for Real values into a slice (fmi2GetReal), the common case: variables of
+    /// the table, of type Real; anything else takes `get`.
+    pub fn get_reals(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> Status {
+        let real = |&vr: &u32| {
+            let a = self.access.get(vr as usize);
+            a.is_some_and(|a| a.ty == VarType::Real)
+        };
+        let quick =
+            self.plain_call(self.rules.get) && vrs.len() == out.len() && vrs.iter().all(real);
+        if !quick {
+            return self.get(func, VarType::Real, vrs.iter().copied(), |i, x| out[i] = x);
+        }
+        if let Err(s) = self.refresh(func) {
+            return s;
+        }
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.vars.get(vr as usize);
+        }
+        Status::Ok
+    }
+
     /// Writes the variables `vrs` of type `ty` from `value(i)` (an Err is a value the
     /// front's C type cannot hold, e.g. a Boolean that is neither 0 nor 1). Checks every
     /// value first and writes none unless all are good.

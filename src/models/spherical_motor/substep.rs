@@ -2,7 +2,7 @@
 //! near the coordinate singularity (beta -> 0 or pi) the rates grow like 1 / sin^2 beta,
 //! and a fixed substep would step over the singularity or blow up.
 
-use crate::dynamics::{self, Coefficients, Inertia, Singular, SINGULARITY_THRESHOLD};
+use crate::dynamics::{self, Coefficients, Inertia, Singular};
 use crate::model::StepResult;
 use nalgebra::Vector3;
 
@@ -25,6 +25,10 @@ pub const REFINEMENT_BUDGET: u32 = 200_000;
 /// Below this |sin beta| a substep that cannot be integrated is blamed on the coordinate
 /// singularity (fmi2Discard), above it on the inputs (fmi2Error).
 const NEAR_SINGULAR: f64 = 0.05;
+
+/// |sin beta| above which the straight-line substep needs no test per stage: twice the
+/// largest stage shift it takes (see `rk4_straight`).
+const CLEAR: f64 = 2.0 * (dynamics::SERIES_RANGE + 2.0 * dynamics::NUDGE_RANGE);
 
 /// Why an RK4 substep could not be taken.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -152,22 +156,23 @@ fn rk4_straight(
     let (s2, c2) = series(s, c, d2);
     let (sx, cx) = series(s, c, dx);
     // The weighted sums of RK4 are kept as they grow (the same order of additions as
-    // v1 + 2 v2 + 2 v3 + v4), so that fewer stage values stay alive in registers.
+    // v1 + 2 v2 + 2 v3 + v4), so that fewer stage values stay alive in registers; 2 x as
+    // x + x (the same number) for the adders, as the multipliers are the busier ports.
     let a1 = dynamics::acceleration_unchecked(&k2, s, c, dq, f);
     let v2 = dq + a1;
     let n3 = a1[1] * h2;
-    let mut rates = dq + v2 * 2.0;
+    let mut rates = dq + (v2 + v2);
     let (s3, c3) = nudge(s2, c2, n3);
     let a2 = dynamics::acceleration_unchecked(&k2, s2, c2, &v2, f);
-    let mut accels = a1 + a2 * 2.0;
+    let mut accels = a1 + (a2 + a2);
     let v3 = dq + a2;
     let n4 = a2[1] * dt;
     let ne12 = a1[1] + a2[1];
-    rates += v3 * 2.0;
+    rates += v3 + v3;
     let (s4, c4) = nudge(sx, cx, n4);
     let a3 = dynamics::acceleration_unchecked(&k2, s3, c3, &v3, f);
-    accels += a3 * 2.0;
-    let v4 = dq + a3 * 2.0;
+    accels += a3 + a3;
+    let v4 = dq + (a3 + a3);
     let ne = (ne12 + a3[1]) * (dt * (1.0 / 3.0));
     rates += v4;
     let (se, ce) = nudge(sx, cx, ne);
@@ -178,17 +183,15 @@ fn rk4_straight(
     let dq_end = dq + accels * (1.0 / 3.0);
     let finite = (q_end.sum() + dq_end.sum()) * 0.0 == 0.0;
     let turns = d[0].abs().max(d[1].abs()).max(d[2].abs());
-    // Every stage's sine of beta's sign and not singular; shifts within their series.
-    let side = |sd: f64| (sd * s > 0.0) & (sd.abs() >= SINGULARITY_THRESHOLD);
+    // Shifts within their series; then every stage angle is within SERIES_RANGE +
+    // 2 NUDGE_RANGE of beta, so with |sin beta| >= CLEAR every stage's sine has beta's
+    // sign and is far from singular (nearer the singularity, rk4_checked tests each).
     let small = |n: f64| n.abs() < dynamics::NUDGE_RANGE;
-    let ok = (s.abs() >= SINGULARITY_THRESHOLD)
+    let ok = (s.abs() >= CLEAR)
         & (dx.abs() < dynamics::SERIES_RANGE)
         & small(n3)
         & small(n4)
         & small(ne)
-        & side(s2)
-        & side(s3)
-        & side(s4)
         & finite
         & (d[1].abs() <= MAX_MOVE * s.abs())
         & (turns <= MAX_TURN);
