@@ -15,8 +15,9 @@ use super::{Triangle, Variable, MAX_SETS};
 pub struct Partition {
     /// Peaks b_k, ascending; the universe is [b_0, b_last] with b_0 = -b_last.
     peaks: Vec<f64>,
-    /// Each set's membership of u = 0, the centre point of grids with an odd count.
-    at_centre: Vec<f64>,
+    /// The sets u = 0 is a member of (the centre point of grids with an odd count), with
+    /// the degrees.
+    at_centre: Vec<(usize, f64)>,
     /// The peaks' grid positions for the resolution the engine was made for.
     layout: Layout,
 }
@@ -72,7 +73,9 @@ impl Partition {
         (chained && spans && mirrored).then(|| Partition {
             layout: Layout::new(&peaks, points.max(2)),
             peaks,
-            at_centre: s.iter().map(|t| t.membership(0.0)).collect(),
+            at_centre: (s.iter().map(|t| t.membership(0.0)).enumerate())
+                .filter(|&(_, mu)| mu > 0.0)
+                .collect(),
         })
     }
 
@@ -95,8 +98,8 @@ impl Partition {
         let (dr, mr) = half_sums(layout, last, |k| level[last - k], half);
         // The centre point u = 0 (odd point counts) weighs in the denominator only.
         let centre = if points % 2 == 1 {
-            let at = |(m, l): (&f64, &f64)| if m < l { *m } else { *l };
-            self.at_centre.iter().zip(level).map(at).fold(0.0, f64::max)
+            let at = |&(k, mu): &(usize, f64)| min(mu, level[k]);
+            self.at_centre.iter().map(at).fold(0.0, max)
         } else {
             0.0
         };

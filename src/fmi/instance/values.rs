@@ -8,6 +8,7 @@ use crate::model::{Causality, DynModel, ModelInfo, VarInfo, VarType, Variability
 /// the phases in which it may be set (a bit per phase code); 4 bytes, so an instance's
 /// table stays small. Anything that fails goes the slow way, for the message.
 #[derive(Clone, Copy, Debug)]
+#[repr(align(8))] // 8 bytes: indexed by a shift
 pub(super) struct Access {
     ty: VarType,
     settable: u16,
@@ -163,6 +164,11 @@ impl Instance {
     /// No computed Real value may be NaN or infinite: a model whose arithmetic overflows
     /// (from finite, in-range inputs) reports it instead of handing it out with fmi2OK.
     pub(super) fn outputs_finite(&self) -> Result<(), String> {
+        // x * 0 is 0 for finite x and NaN otherwise: one sum tells, the search says which.
+        let zeros = self.computed.iter().map(|&vr| self.vars.get(vr) * 0.0);
+        if zeros.fold(0.0, |a, z| a + z) == 0.0 {
+            return Ok(());
+        }
         match self
             .computed
             .iter()
