@@ -494,6 +494,11 @@ fn main() {
         line(l);
     }
     line(String::new());
+    let slp = std::env::var_os("SMC_FMU_SLP_LIBRARY").map(std::path::PathBuf::from);
+    for l in compare::slp_report(slp.as_deref()) {
+        line(l);
+    }
+    line(String::new());
     for t in targets_met(&md.clone()) {
         println!("{t}");
         md.push_str(&t);

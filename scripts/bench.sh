@@ -22,7 +22,11 @@ if [ ! -f "$baseline/target/release/libsmc_fmu.so" ]; then
   RUSTFLAGS="" CARGO_TARGET_DIR="$baseline/target" \
     cargo build --release --lib --manifest-path "$baseline/src/Cargo.toml"
 fi
+# This source with LLVM's default flags (no .cargo/config.toml rustflags), to show what
+# the flags there do.
+RUSTFLAGS="" CARGO_TARGET_DIR="$root/target/default-flags" cargo build --release --lib
 SMC_FMU_BASELINE="$baseline/target/release/libsmc_fmu.so" SMC_FMU_BASELINE_REV="$baseline_rev" \
+  SMC_FMU_SLP_LIBRARY="$root/target/default-flags/release/libsmc_fmu.so" \
   cargo bench --bench fmu_abi
 cp target/bench-results.md results/bench.md
 python3 scripts/readme.py bench results/bench.md

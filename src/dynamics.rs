@@ -2,7 +2,7 @@
 //! H(q) q'' + B(q) v1 + C(q) v2 = tau, kinetic energy and forward kinematics. Shared by the
 //! plant and by the controllers' model-based (equivalent) term.
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 /// |sin beta| below which H is treated as singular.
 pub const SINGULARITY_THRESHOLD: f64 = 1e-6;
@@ -270,22 +270,40 @@ fn sin_cos_far(x: f64) -> (f64, f64) {
 /// Kinetic energy T = 1/2 Ia (b'^2 + a'^2 sin^2 b) + 1/2 Ic (g' + a' cos b)^2.
 pub fn kinetic_energy(m: Inertia, q: &Vector3<f64>, dq: &Vector3<f64>) -> f64 {
     let (s, c) = q[1].sin_cos();
+    kinetic_energy_sc(m, s, c, dq)
+}
+
+/// `kinetic_energy` with s = sin beta, c = cos beta already known.
+pub fn kinetic_energy_sc(m: Inertia, s: f64, c: f64, dq: &Vector3<f64>) -> f64 {
     0.5 * m.ia * (dq[1] * dq[1] + dq[0] * dq[0] * s * s) + 0.5 * m.ic * (dq[2] + dq[0] * c).powi(2)
 }
 
 /// Forward kinematics R = Rz(alpha) Ry(beta) Rz(gamma).
 pub fn rotation(q: &Vector3<f64>) -> Matrix3<f64> {
-    let z = Vector3::z_axis();
-    let y = Vector3::y_axis();
-    (Rotation3::from_axis_angle(&z, q[0])
-        * Rotation3::from_axis_angle(&y, q[1])
-        * Rotation3::from_axis_angle(&z, q[2]))
-    .into_inner()
+    rotation_sc(q.map(f64::sin_cos).into())
+}
+
+/// `rotation` from the (sin, cos) of alpha, beta, gamma: the product written out.
+pub fn rotation_sc(t: [(f64, f64); 3]) -> Matrix3<f64> {
+    let [(sa, ca), (sb, cb), (sg, cg)] = t;
+    let (ca_cb, sa_cb) = (ca * cb, sa * cb);
+    Matrix3::new(
+        ca_cb * cg - sa * sg,
+        -ca_cb * sg - sa * cg,
+        ca * sb,
+        sa_cb * cg + ca * sg,
+        -sa_cb * sg + ca * cg,
+        sa * sb,
+        -sb * cg,
+        sb * sg,
+        cb,
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Rotation3;
 
     const M: Inertia = Inertia {
         ia: 0.010,
@@ -388,6 +406,21 @@ mod tests {
         assert!(acceleration(M, &Vector3::new(0.0, 1e-7, 0.0), &z, &z).is_err());
         assert!(acceleration(M, &Vector3::new(0.0, std::f64::consts::PI, 0.0), &z, &z).is_err());
         assert!(acceleration(M, &Vector3::new(0.0, 1e-5, 0.0), &z, &z).is_ok());
+    }
+
+    #[test]
+    fn the_written_out_rotation_is_the_product_of_the_three() {
+        let (z, y) = (Vector3::z_axis(), Vector3::y_axis());
+        for q in [
+            Vector3::new(0.4, 1.1, -0.3),
+            Vector3::new(-2.9, 0.05, 3.1),
+            Vector3::new(1e3, 3.0, -7.0),
+        ] {
+            let product = Rotation3::from_axis_angle(&z, q[0])
+                * Rotation3::from_axis_angle(&y, q[1])
+                * Rotation3::from_axis_angle(&z, q[2]);
+            assert!((rotation(&q) - product.into_inner()).amax() < 1e-15, "{q}");
+        }
     }
 
     #[test]

@@ -198,3 +198,33 @@ fn plant_states(lib: &Path, rev: &str) -> Vec<String> {
     }
     out
 }
+
+/// This source built as shipped vs built without the project's rustflags (LLVM's SLP
+/// vectorizer on, its default): the measurement behind .cargo/config.toml.
+pub fn slp_report(default_flags: Option<&Path>) -> Vec<String> {
+    let Some(lib) = default_flags.filter(|p| p.is_file()) else {
+        return vec!["No build with the default flags to compare with: scripts/bench.sh builds one (SMC_FMU_SLP_LIBRARY).".into()];
+    };
+    let mut out = vec![
+        "| path, this source: as shipped (SLP vectorizer off) vs LLVM's default (on), same run | SLP on | SLP off (shipped) | off / on |".into(),
+        "|---|---|---|---|".into(),
+    ];
+    for (id, what) in [
+        ("SphericalMotor", "fmi2DoStep, h = 1 ms"),
+        ("SMC", "full step"),
+        ("FuzzySMC", "full step"),
+    ] {
+        let (shipped, other) = (dl::Fmu::load(id), dl::Fmu::load_replaced(id, lib));
+        let (shipped, other) = (Bench::new(&shipped), Bench::new(&other));
+        let (off, on) = if id == "SphericalMotor" {
+            interleaved(7, &shipped, &other, |b| plant_step(b, 20_000))
+        } else {
+            interleaved(7, &shipped, &other, |b| full_step(b, 20_000))
+        };
+        out.push(format!(
+            "| {id} {what} | {on:.2} ns | {off:.2} ns | {:.3} |",
+            off / on
+        ));
+    }
+    out
+}

@@ -43,7 +43,11 @@ fn disturbance(vars: &Vars) -> Disturbance {
 /// The fewest equal substeps of `len` no longer than `max` (1e-12 slack for rounding, so
 /// that 1e-3 / 1e-4 is 10 substeps, not 11).
 pub fn substep_count(len: f64, max: f64) -> usize {
-    ((len / max) * (1.0 - 1e-12)).ceil().max(1.0) as usize
+    let x = (len / max) * (1.0 - 1e-12);
+    // The ceiling without libm's ceil (a call on baseline x86-64, in every step): x is
+    // positive, or NaN (then 1 substep, as before), and far below 2^52 where it matters.
+    let n = x as usize;
+    (n + ((n as f64) < x) as usize).max(1)
 }
 
 impl Model for SphericalMotor {
@@ -95,7 +99,10 @@ impl Model for SphericalMotor {
         let m = inertia(vars);
         vars.set_vec3(v::Q, &self.q);
         vars.set_vec3(v::DQ, &self.dq);
-        let r = dynamics::rotation(&self.q);
+        // One sin_cos per angle for R, the energy and the accelerations.
+        let trig: [(f64, f64); 3] = self.q.map(f64::sin_cos).into();
+        let (sb, cb) = trig[1];
+        let r = dynamics::rotation_sc(trig);
         for (i, row) in v::R.iter().enumerate() {
             for (j, &vr) in row.iter().enumerate() {
                 vars.set(vr, r[(i, j)]);
@@ -108,7 +115,7 @@ impl Model for SphericalMotor {
         }
         let dist = d.value(self.interval(&d, time));
         vars.set_vec3(v::TAU_DIST, &dist);
-        let energy = dynamics::kinetic_energy(m, &self.q, &self.dq);
+        let energy = dynamics::kinetic_energy_sc(m, sb, cb, &self.dq);
         if !energy.is_finite() {
             return Err(format!(
                 "the kinetic energy overflows (dq = {:?})",
@@ -117,7 +124,7 @@ impl Model for SphericalMotor {
         }
         vars.set(v::ENERGY, energy);
         // The disturbance drawn once for both outputs (a Box-Muller draw per axis).
-        let ddq = self.accelerations(vars, &dist)?;
+        let ddq = self.accelerations_sc(vars, &dist, sb, cb)?;
         vars.set_vec3(v::DDQ, &ddq);
         Ok(())
     }

@@ -64,8 +64,21 @@ impl SphericalMotor {
         vars: &Vars,
         dist: &Vector3<f64>,
     ) -> Result<Vector3<f64>, String> {
+        let (s, c) = self.q[1].sin_cos();
+        self.accelerations_sc(vars, dist, s, c)
+    }
+
+    /// `accelerations` with s = sin beta, c = cos beta already known.
+    pub(super) fn accelerations_sc(
+        &self,
+        vars: &Vars,
+        dist: &Vector3<f64>,
+        s: f64,
+        c: f64,
+    ) -> Result<Vector3<f64>, String> {
         let force = vars.vec3(v::TAU) + dist;
-        let ddq = dynamics::acceleration(inertia(vars), &self.q, &self.dq, &force)
+        let k = inertia(vars).into();
+        let ddq = dynamics::acceleration_sc(&k, self.q[1], s, c, &self.dq, &force)
             .map_err(|s| format!("the derivatives are not defined there: {s}"))?;
         match ddq.iter().position(|a| !a.is_finite()) {
             Some(i) => Err(format!(
