@@ -82,6 +82,17 @@ fn best(reps: usize, per: usize, mut f: impl FnMut()) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The inputs every measurement sets: for the controllers a measurement off the
+/// reference; for the plant zero torque, so that it keeps spinning freely (a constant
+/// torque would spin it up without bound over a long measurement).
+fn input_values(id: &str, n: usize) -> Vec<f64> {
+    if id == "SphericalMotor" {
+        vec![0.0; n]
+    } else {
+        (0..n).map(|k| 0.3 + 0.01 * k as f64).collect()
+    }
+}
+
 fn heap_in_use() -> usize {
     unsafe { libc::mallinfo2().uordblks }
 }
@@ -127,7 +138,7 @@ fn builds_compared() -> Vec<(&'static str, &'static str, f64, f64)> {
         let libs = [dl::Fmu::load(id), dl::Fmu::load_replaced(id, &native)];
         let inputs = of_causality(id, Causality::Input);
         let outputs = of_causality(id, Causality::Output);
-        let xin: Vec<f64> = (0..inputs.len()).map(|k| 0.3 + 0.01 * k as f64).collect();
+        let xin = input_values(id, inputs.len());
         let steps = 20_000;
         let mut best_of = [f64::INFINITY; 2];
         for _ in 0..7 {
@@ -362,7 +373,7 @@ fn main() {
         } else {
             vec![]
         };
-        let xin: Vec<f64> = (0..inputs.len()).map(|k| 0.3 + 0.01 * k as f64).collect();
+        let xin = input_values(id, inputs.len());
         let mut xout = vec![0.0f64; outputs.len()];
         let do_step = best(5, steps, || unsafe {
             let c = b.instance(&params);

@@ -1,7 +1,8 @@
 //! The packaged plant's state after 8 s at 1 ms through the C ABI, spinning, with the
 //! disturbance on and a scripted torque: q and dq printed to the last digit, so that two
 //! builds of the library can be compared (cargo bench does: SMC_FMU_LIBRARY swaps it).
-//!     target/release/examples/plant_state
+//!     target/release/examples/plant_state [free|driven] [change of dq0[1], for the
+//!     run's sensitivity to its initial state]
 
 #[path = "../tests/common/dl.rs"]
 mod dl;
@@ -24,7 +25,8 @@ fn main() {
         let c = f.instantiate(&cb);
         assert_eq!((a.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
         assert_eq!((a.fmi2EnterInitializationMode)(c), fmi2OK);
-        for (i, x) in v::DQ0.into_iter().zip([1.5, -0.7, 2.2]) {
+        let nudge: f64 = std::env::args().nth(2).map_or(0.0, |s| s.parse().unwrap());
+        for (i, x) in v::DQ0.into_iter().zip([1.5 + nudge, -0.7, 2.2]) {
             set(c, i, x);
         }
         let free = std::env::args().nth(1).as_deref() == Some("free");

@@ -3,7 +3,7 @@
 //! that the ratios hold whatever else the machine does; and the plant's state after 8 s
 //! through both (examples/plant_state).
 
-use super::{best, closed_loop, dl, instruction_counts, of_causality, vrs, Bench};
+use super::{best, closed_loop, dl, input_values, instruction_counts, of_causality, vrs, Bench};
 use smc_fmu::model::Causality;
 use std::path::Path;
 
@@ -13,7 +13,7 @@ fn full_step(b: &Bench, steps: usize) -> f64 {
     let a = &b.f.api;
     let inputs = of_causality(id, Causality::Input);
     let outputs = of_causality(id, Causality::Output);
-    let xin: Vec<f64> = (0..inputs.len()).map(|k| 0.3 + 0.01 * k as f64).collect();
+    let xin = input_values(id, inputs.len());
     let mut xout = vec![0.0f64; outputs.len()];
     let c = b.instance(&[]);
     let ns = best(1, steps, || unsafe {
@@ -160,7 +160,7 @@ fn plant_states(lib: &Path, rev: &str) -> Vec<String> {
         .join("release/examples/plant_state");
     let run = |scenario: &str, library: Option<&Path>| -> Option<Vec<f64>> {
         let mut c = std::process::Command::new(&exe);
-        c.arg(scenario);
+        c.args(scenario.split(' '));
         if let Some(l) = library {
             c.env("SMC_FMU_LIBRARY", l);
         }
@@ -175,17 +175,26 @@ fn plant_states(lib: &Path, rev: &str) -> Vec<String> {
         format!("| plant state after 8 s at 1 ms (examples/plant_state), this build vs {rev} | max abs difference of q [rad] | of dq [rad/s] |"),
         "|---|---|---|".into(),
     ];
-    for (scenario, what) in [
+    let sensitivity =
+        "for scale: the driven run of this build, dq0[1] changed by 1e-13 rad/s, vs unchanged";
+    for (scenario, what, other) in [
         (
             "free",
             "spinning freely (dq0 = (1.5, -0.7, 2.2) rad/s, no torque, no disturbance)",
+            None,
         ),
         (
             "driven",
             "the same with a scripted torque and the disturbance on (std 0.3 N m)",
+            None,
         ),
+        ("driven 1e-13", sensitivity, Some("driven")),
     ] {
-        match (run(scenario, None), run(scenario, Some(lib))) {
+        let (now, other) = match other {
+            None => (run(scenario, None), run(scenario, Some(lib))),
+            Some(o) => (run(scenario, None), run(o, None)),
+        };
+        match (now, other) {
             (Some(n), Some(b)) => {
                 let d =
                     |r: std::ops::Range<usize>| r.map(|i| (n[i] - b[i]).abs()).fold(0.0, f64::max);

@@ -127,6 +127,9 @@ pub struct Instance {
     computed: Vec<usize>,
     /// Per variable, what the checks of a get or set need, precomputed (values.rs).
     access: Vec<values::Access>,
+    /// Per variable, the phases in which any finite Real may be set (0 for other types):
+    /// `Access::free` of the Real variables, on its own for fmi2SetReal's loop.
+    free_reals: Vec<u16>,
     /// Index of the logCalls category.
     calls: Option<usize>,
 }
@@ -161,6 +164,7 @@ impl Instance {
                 .filter(|v| v.ty == VarType::Real && v.causality.is_computed())
                 .map(|v| v.vr)
                 .collect(),
+            free_reals: values::free_reals(&access),
             access,
             calls: info.log_categories.iter().position(|c| c.0 == "logCalls"),
         };

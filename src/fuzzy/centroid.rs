@@ -162,7 +162,7 @@ impl Edges<'_> {
     /// clipped at lk and R clipped at lk1: four linear pieces (some may be empty) between
     /// five ascending boundaries, each piece's sums the difference of the prefix sums at
     /// its ends. No branches: the levels change with every input.
-    #[inline]
+    #[inline(always)]
     fn sums(&self, lk: f64, lk1: f64, end: f64, sums: &mut Sums) {
         let (p0, p1) = (self.p0, self.p1);
         let w = p1 - p0;

@@ -209,16 +209,18 @@ impl Input {
             ramps: v.sets.iter().map(Ramp::new).collect(),
         }
     }
-    /// The non-zero memberships of `x` (clipped to the universe): (set index, degree),
-    /// and how many.
+    /// The non-zero memberships of `x` (clipped to the universe): the sets' indices in
+    /// `set`, the degrees in `mu`, and how many. (Two arrays, not one of pairs: a pair
+    /// takes 16 bytes, and the arrays are zeroed on every evaluation.)
     #[inline]
-    fn fuzzify(&self, x: f64, out: &mut [(usize, f64); MAX_SETS]) -> usize {
+    fn fuzzify(&self, x: f64, set: &mut [u8; MAX_SETS], mu: &mut [f64; MAX_SETS]) -> usize {
         let x = x.clamp(self.min, self.max);
         let mut n = 0;
         for (i, r) in self.ramps.iter().enumerate() {
-            let mu = r.membership(x);
-            if mu > 0.0 {
-                out[n % MAX_SETS] = (i, mu);
+            let m = r.membership(x);
+            if m > 0.0 {
+                set[n % MAX_SETS] = i as u8;
+                mu[n % MAX_SETS] = m;
                 n += 1;
             }
         }
@@ -297,16 +299,18 @@ impl Mamdani {
     /// Crisp output for inputs (x1, x2), clipped to their universes, with the centroid over
     /// `resolution` (>= 2) evenly spaced points of the output universe. 0 if no rule fires.
     pub fn infer(&self, x1: f64, x2: f64, resolution: usize) -> f64 {
-        let mut m1 = [(0, 0.0); MAX_SETS];
-        let mut m2 = [(0, 0.0); MAX_SETS];
-        let n1 = self.in1.fuzzify(x1, &mut m1);
-        let n2 = self.in2.fuzzify(x2, &mut m2);
+        let ((mut s1, mut m1), (mut s2, mut m2)) = (
+            ([0; MAX_SETS], [0.0; MAX_SETS]),
+            ([0; MAX_SETS], [0.0; MAX_SETS]),
+        );
+        let n1 = self.in1.fuzzify(x1, &mut s1, &mut m1);
+        let n2 = self.in2.fuzzify(x2, &mut s2, &mut m2);
         let width = self.in1.ramps.len();
         // Clip level of each output set: max over the fired rules of min(antecedents).
         let mut level = [0.0f64; MAX_SETS];
-        for &(j, mu2) in &m2[..n2] {
-            for &(i, mu1) in &m1[..n1] {
-                let k = self.table[j * width + i] as usize % MAX_SETS;
+        for (&j, &mu2) in s2[..n2].iter().zip(&m2[..n2]) {
+            for (&i, &mu1) in s1[..n1].iter().zip(&m1[..n1]) {
+                let k = self.table[j as usize * width + i as usize] as usize % MAX_SETS;
                 let fire = if mu1 < mu2 { mu1 } else { mu2 };
                 level[k] = if fire > level[k] { fire } else { level[k] };
             }
@@ -489,10 +493,10 @@ mod tests {
     #[test]
     fn at_most_four_rules_fire() {
         let f = pd_like();
-        let mut m = [(0, 0.0); MAX_SETS];
+        let (mut set, mut mu) = ([0; MAX_SETS], [0.0; MAX_SETS]);
         for k in -100..=100 {
-            assert!(f.in1.fuzzify(k as f64 * 0.001, &mut m) <= 2);
-            assert!(f.in2.fuzzify(k as f64 * 0.01, &mut m) <= 2);
+            assert!(f.in1.fuzzify(k as f64 * 0.001, &mut set, &mut mu) <= 2);
+            assert!(f.in2.fuzzify(k as f64 * 0.01, &mut set, &mut mu) <= 2);
         }
     }
 

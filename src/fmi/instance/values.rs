@@ -48,6 +48,12 @@ pub(super) fn access_table(info: &ModelInfo, model: &dyn DynModel) -> Vec<Access
         .collect()
 }
 
+/// `Instance::free_reals` from the access table.
+pub(super) fn free_reals(access: &[Access]) -> Vec<u16> {
+    let real = |a: &Access| if a.ty == VarType::Real { a.free } else { 0 };
+    access.iter().map(real).collect()
+}
+
 /// Whether variable `v` may be set in `phase`.
 fn settable_in(v: &VarInfo, phase: Phase) -> bool {
     match (v.causality, phase) {
@@ -280,13 +286,16 @@ impl Instance {
     /// (see `Access`), in one tight loop; anything else takes `set`.
     pub fn set_reals(&mut self, func: &str, vrs: &[u32], values: &[f64]) -> Status {
         let bit = 1u16 << (self.phase as u8);
-        let free = |(&vr, &x): (&u32, &f64)| {
-            let a = self.access.get(vr as usize);
-            a.is_some_and(|a| a.ty == VarType::Real && a.free & bit != 0) && x.is_finite()
+        let free = |&vr: &u32| {
+            self.free_reals
+                .get(vr as usize)
+                .is_some_and(|&m| m & bit != 0)
         };
+        // Two short loops (values, then variables) rather than one with both tests.
         let quick = self.plain_call(self.rules.set)
             && vrs.len() == values.len()
-            && vrs.iter().zip(values).all(free);
+            && values.iter().all(|x| x.is_finite())
+            && vrs.iter().all(free);
         if !quick {
             return self.set(func, VarType::Real, vrs.iter().copied(), |i| Ok(values[i]));
         }
