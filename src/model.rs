@@ -213,6 +213,17 @@ pub trait Model: Clone + Send + 'static {
     /// `time`. Called before outputs are read whenever something changed.
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
 
+    /// Outputs computed only when one of them is read (by `update_deferred`), not by
+    /// every `update_outputs`: costly ones that an importer need not read every step.
+    fn deferred() -> &'static [usize] {
+        &[]
+    }
+
+    /// Computes the deferred outputs, after `update_outputs` at the same inputs and time.
+    fn update_deferred(&mut self, _vars: &mut Vars, _time: f64) -> Result<(), String> {
+        Ok(())
+    }
+
     /// Advances the internal state from `time` over `h`, inputs held.
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult;
 
@@ -266,6 +277,8 @@ pub trait DynModel {
     fn checks(&self, vr: usize) -> bool;
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
+    fn deferred(&self) -> &'static [usize];
+    fn update_deferred(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult;
     fn save(&self, out: &mut Vec<f64>);
     fn restore(&mut self, data: &[f64]) -> Result<(), String>;
@@ -297,6 +310,12 @@ impl<M: Model> DynModel for M {
     }
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
         Model::update_outputs(self, vars, time)
+    }
+    fn deferred(&self) -> &'static [usize] {
+        M::deferred()
+    }
+    fn update_deferred(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
+        Model::update_deferred(self, vars, time)
     }
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {
         Model::step(self, vars, time, h)

@@ -10,7 +10,7 @@ mod values;
 pub use continuous::{EventInfo, Quantity};
 
 use super::state::{self, Snapshot};
-use crate::model::{DynModel, ModelInfo, StepResult, VarType, Vars};
+use crate::model::{DynModel, ModelInfo, StepResult, VarInfo, VarType, Vars};
 
 /// Mirrors fmi2Status and fmi3Status (the same codes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -125,6 +125,10 @@ pub struct Instance {
     /// Value references of the Real variables the model computes (outputs, locals,
     /// calculated parameters): checked for finiteness whenever they are recomputed.
     computed: Vec<usize>,
+    /// The computed variables the model makes only when read (`Model::deferred`), and
+    /// whether their values are older than the other outputs'.
+    computed_deferred: Vec<usize>,
+    deferred_stale: bool,
     /// Per variable, what the checks of a get or set need, precomputed (values.rs).
     access: Vec<values::Access>,
     /// Per variable, the phases in which any finite Real may be set (0 for other types):
@@ -132,6 +136,18 @@ pub struct Instance {
     free_reals: Vec<u16>,
     /// Index of the logCalls category.
     calls: Option<usize>,
+}
+
+/// The Real variables the model computes (outputs, locals, calculated parameters) whose
+/// value reference passes `keep`.
+fn computed_reals(info: &ModelInfo, keep: impl Fn(usize) -> bool) -> Vec<usize> {
+    let computed = |v: &&VarInfo| v.ty == VarType::Real && v.causality.is_computed();
+    info.variables
+        .iter()
+        .filter(computed)
+        .map(|v| v.vr)
+        .filter(|&vr| keep(vr))
+        .collect()
 }
 
 /// The result type of the checks inside one call: Err carries the status to return.
@@ -146,6 +162,7 @@ impl Instance {
     ) -> Instance {
         let info = model.info();
         let access = values::access_table(info, model.as_ref());
+        let deferred = model.deferred();
         let mut inst = Instance {
             info,
             rules,
@@ -158,12 +175,9 @@ impl Instance {
             dirty: true,
             log_sink,
             log_enabled: Vec::new(),
-            computed: info
-                .variables
-                .iter()
-                .filter(|v| v.ty == VarType::Real && v.causality.is_computed())
-                .map(|v| v.vr)
-                .collect(),
+            computed: computed_reals(info, |vr| !deferred.contains(&vr)),
+            computed_deferred: computed_reals(info, |vr| deferred.contains(&vr)),
+            deferred_stale: true,
             free_reals: values::free_reals(&access),
             access,
             calls: info.log_categories.iter().position(|c| c.0 == "logCalls"),
@@ -379,8 +393,13 @@ impl Instance {
         if let Err(s) = self.begin(func, self.rules.exit_init) {
             return s;
         }
-        let r = self.model.initialize(&mut self.vars, self.start_time);
-        if let Err(e) = r.and_then(|()| self.outputs_finite()) {
+        // Every output once, deferred or not, so that initialization fails where any fails.
+        let t = self.start_time;
+        let r = (self.model.initialize(&mut self.vars, t))
+            .and_then(|()| self.model.update_deferred(&mut self.vars, t))
+            .and_then(|()| self.finite(&self.computed))
+            .and_then(|()| self.finite(&self.computed_deferred));
+        if let Err(e) = r {
             return self.error(func, &format!("initialization failed: {e}"));
         }
         self.dirty = true;
@@ -540,6 +559,8 @@ impl Instance {
         self.start_time = s.start_time;
         self.stop_time = s.stop_time;
         self.dirty = s.dirty;
+        // The snapshot's deferred outputs may be older than its other outputs.
+        self.deferred_stale = true;
         self.vars = s.vars.clone();
         self.model = s.model.clone_box();
         Status::Ok

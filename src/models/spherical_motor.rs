@@ -12,6 +12,24 @@ use crate::model::{EventUpdate, Model, ModelInfo, StepResult, Vars};
 use crate::tables::spherical_motor as v;
 use nalgebra::Vector3;
 
+/// The outputs `update_deferred` computes (see there).
+const DEFERRED: [usize; 19] = {
+    let mut out = [0; 19];
+    let mut k = 0;
+    while k < 9 {
+        out[k] = v::R[k / 3][k % 3];
+        k += 1;
+    }
+    while k < 12 {
+        out[k] = v::SHAFT[k - 9];
+        out[k + 3] = v::TAU_DIST[k - 9];
+        out[k + 6] = v::DDQ[k - 9];
+        k += 1;
+    }
+    out[18] = v::ENERGY;
+    out
+};
+
 /// More RK4 substeps than this in one communication step is refused rather than run for
 /// hours (h = 1000 s at the default 1e-4 s substep).
 pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e7;
@@ -96,9 +114,22 @@ impl Model for SphericalMotor {
     }
 
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
-        let m = inertia(vars);
         vars.set_vec3(v::Q, &self.q);
         vars.set_vec3(v::DQ, &self.dq);
+        match disturbance(vars).unresolved(time) {
+            Some(why) => Err(why),
+            None => Ok(()),
+        }
+    }
+
+    /// R, the shaft, the disturbance, the energy and ddq: an importer that closes the loop
+    /// over q and dq reads none of them.
+    fn deferred() -> &'static [usize] {
+        &DEFERRED
+    }
+
+    fn update_deferred(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
+        let m = inertia(vars);
         // One sin_cos per angle for R, the energy and the accelerations.
         let trig: [(f64, f64); 3] = self.q.map(f64::sin_cos).into();
         let (sb, cb) = trig[1];
@@ -255,7 +286,24 @@ mod tests {
         vars.set_vec3(v::DQ0, &Vector3::from(dq0));
         let mut m = SphericalMotor::new();
         m.initialize(&mut vars, 0.0).unwrap();
+        m.update_deferred(&mut vars, 0.0).unwrap();
         (m, vars)
+    }
+
+    #[test]
+    fn the_deferred_outputs_are_every_computed_variable_but_q_and_dq() {
+        use crate::model::VarType;
+        let mut deferred = DEFERRED.to_vec();
+        deferred.sort();
+        deferred.dedup();
+        assert_eq!(deferred.len(), DEFERRED.len(), "no duplicates");
+        let computed = SphericalMotor::info()
+            .variables
+            .iter()
+            .filter(|x| x.ty == VarType::Real && x.causality.is_computed())
+            .map(|x| x.vr)
+            .filter(|vr| !v::Q.contains(vr) && !v::DQ.contains(vr));
+        assert_eq!(computed.collect::<Vec<_>>(), deferred);
     }
 
     #[test]
@@ -268,6 +316,7 @@ mod tests {
             t = (k + 1) as f64 * 1e-3;
         }
         m.update_outputs(&mut vars, t).unwrap();
+        m.update_deferred(&mut vars, t).unwrap();
         let drift = (vars.get(v::ENERGY) - e0).abs() / e0;
         assert!(drift < 1e-9, "relative energy drift {drift:e} over 10 s");
     }
@@ -328,8 +377,9 @@ mod tests {
         let mut vars = Vars::new(SphericalMotor::info());
         vars.set(v::DQ0[0], 1e300);
         let mut m = SphericalMotor::new();
+        m.initialize(&mut vars, 0.0).unwrap();
         assert!(
-            m.initialize(&mut vars, 0.0).is_err(),
+            m.update_deferred(&mut vars, 0.0).is_err(),
             "the energy overflows"
         );
         let r = m.step(&mut vars, 0.0, 1e-3);

@@ -11,6 +11,8 @@ use crate::model::{Causality, DynModel, ModelInfo, VarInfo, VarType, Variability
 #[repr(align(8))] // 8 bytes: indexed by a shift
 pub(super) struct Access {
     ty: VarType,
+    /// A deferred output (`Model::deferred`): computed only when read.
+    deferred: bool,
     settable: u16,
     /// The phases in which any finite number may be set (settable, with no declared
     /// range and no model check): the common case, tested first.
@@ -41,6 +43,7 @@ pub(super) fn access_table(info: &ModelInfo, model: &dyn DynModel) -> Vec<Access
             let plain = v.min.is_none() && v.max.is_none() && !model.checks(v.vr);
             Access {
                 ty: v.ty,
+                deferred: model.deferred().contains(&v.vr),
                 settable,
                 free: if plain { settable } else { 0 },
             }
@@ -147,39 +150,62 @@ impl Instance {
         }
     }
 
-    /// Brings the outputs up to date before they are read.
+    /// Brings every output up to date before they are read.
     pub(super) fn refresh(&mut self, func: &str) -> Check {
-        if !self.dirty {
-            return Ok(());
-        }
-        let r = if self.phase == Phase::InitializationMode {
-            self.model.initialize(&mut self.vars, self.start_time)
+        self.refresh_for(func, true)
+    }
+
+    /// Brings the outputs up to date before they are read, the deferred ones too if
+    /// `deferred` (some of them are read).
+    pub(super) fn refresh_for(&mut self, func: &str, deferred: bool) -> Check {
+        let time = if self.phase == Phase::InitializationMode {
+            self.start_time
         } else {
-            self.model.update_outputs(&mut self.vars, self.time)
+            self.time
         };
-        let r = r.and_then(|()| self.outputs_finite());
-        match r {
-            Ok(()) => {
-                self.dirty = false;
-                Ok(())
+        if self.dirty {
+            let r = if self.phase == Phase::InitializationMode {
+                self.model.initialize(&mut self.vars, time)
+            } else {
+                self.model.update_outputs(&mut self.vars, time)
+            };
+            match r.and_then(|()| self.finite(&self.computed)) {
+                Ok(()) => {
+                    self.dirty = false;
+                    self.deferred_stale = true;
+                }
+                Err(e) => {
+                    return Err(self.error(func, &format!("could not compute the outputs: {e}")))
+                }
             }
-            Err(e) => Err(self.error(func, &format!("could not compute the outputs: {e}"))),
         }
+        if deferred && self.deferred_stale {
+            let r = self.model.update_deferred(&mut self.vars, time);
+            match r.and_then(|()| self.finite(&self.computed_deferred)) {
+                Ok(()) => self.deferred_stale = false,
+                Err(e) => {
+                    return Err(self.error(func, &format!("could not compute the outputs: {e}")))
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether any of `vrs` is a deferred output.
+    fn any_deferred(&self, vrs: impl Iterator<Item = u32>) -> bool {
+        let deferred = |vr: u32| self.access.get(vr as usize).is_some_and(|a| a.deferred);
+        vrs.into_iter().any(deferred)
     }
 
     /// No computed Real value may be NaN or infinite: a model whose arithmetic overflows
     /// (from finite, in-range inputs) reports it instead of handing it out with fmi2OK.
-    pub(super) fn outputs_finite(&self) -> Result<(), String> {
+    pub(super) fn finite(&self, computed: &[usize]) -> Result<(), String> {
         // x * 0 is 0 for finite x and NaN otherwise: one sum tells, the search says which.
-        let zeros = self.computed.iter().map(|&vr| self.vars.get(vr) * 0.0);
+        let zeros = computed.iter().map(|&vr| self.vars.get(vr) * 0.0);
         if zeros.fold(0.0, |a, z| a + z) == 0.0 {
             return Ok(());
         }
-        match self
-            .computed
-            .iter()
-            .find(|&&vr| !self.vars.get(vr).is_finite())
-        {
+        match computed.iter().find(|&&vr| !self.vars.get(vr).is_finite()) {
             None => Ok(()),
             Some(&vr) => Err(format!(
                 "'{}' = {} is not a finite number: the inputs and parameters drive the model out of floating-point range",
@@ -215,7 +241,8 @@ impl Instance {
                 }
             }
         }
-        if let Err(s) = self.refresh(func) {
+        let deferred = self.any_deferred(vrs.clone());
+        if let Err(s) = self.refresh_for(func, deferred) {
             return s;
         }
         let time = self.info.time_vr();
@@ -318,7 +345,8 @@ impl Instance {
         if !quick {
             return self.get(func, VarType::Real, vrs.iter().copied(), |i, x| out[i] = x);
         }
-        if let Err(s) = self.refresh(func) {
+        let deferred = self.any_deferred(vrs.iter().copied());
+        if let Err(s) = self.refresh_for(func, deferred) {
             return s;
         }
         for (o, &vr) in out.iter_mut().zip(vrs) {
