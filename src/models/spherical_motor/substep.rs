@@ -155,34 +155,20 @@ fn rk4_straight(
     let (d2, dx) = (dq[1] * h2, dq[1] * dt);
     let (s2, c2) = series(s, c, d2);
     let (sx, cx) = series(s, c, dx);
-    // The weighted sums of RK4 are kept as they grow (the same order of additions as
-    // v1 + 2 v2 + 2 v3 + v4), so that fewer stage values stay alive in registers; 2 x as
-    // x + x (the same number) for the adders, as the multipliers are the busier ports.
     let a1 = dynamics::acceleration_unchecked(&k2, s, c, dq, f);
     let v2 = dq + a1;
     let n3 = a1[1] * h2;
-    let mut rates = dq + (v2 + v2);
     let (s3, c3) = nudge(s2, c2, n3);
     let a2 = dynamics::acceleration_unchecked(&k2, s2, c2, &v2, f);
-    let mut accels = a1 + (a2 + a2);
     let v3 = dq + a2;
     let n4 = a2[1] * dt;
-    let ne12 = a1[1] + a2[1];
-    rates += v3 + v3;
     let (s4, c4) = nudge(sx, cx, n4);
     let a3 = dynamics::acceleration_unchecked(&k2, s3, c3, &v3, f);
-    accels += a3 + a3;
-    let v4 = dq + (a3 + a3);
-    let ne = (ne12 + a3[1]) * (dt * (1.0 / 3.0));
-    rates += v4;
+    let v4 = dq + a3 * 2.0;
+    let ne = (a1[1] + a2[1] + a3[1]) * (dt * (1.0 / 3.0));
     let (se, ce) = nudge(sx, cx, ne);
     let a4 = dynamics::acceleration_unchecked(&k2, s4, c4, &v4, f);
-    accels += a4;
-    let d = rates * (dt * (1.0 / 6.0));
-    let q_end = q + d;
-    let dq_end = dq + accels * (1.0 / 3.0);
-    let finite = (q_end.sum() + dq_end.sum()) * 0.0 == 0.0;
-    let turns = d[0].abs().max(d[1].abs()).max(d[2].abs());
+    let (d, q_end, dq_end) = combine(q, dq, [&v2, &v3, &v4], [&a1, &a2, &a3, &a4], dt);
     // Shifts within their series; then every stage angle is within SERIES_RANGE +
     // 2 NUDGE_RANGE of beta, so with |sin beta| >= CLEAR every stage's sine has beta's
     // sign and is far from singular (nearer the singularity, rk4_checked tests each).
@@ -192,9 +178,7 @@ fn rk4_straight(
         & small(n3)
         & small(n4)
         & small(ne)
-        & finite
-        & (d[1].abs() <= MAX_MOVE * s.abs())
-        & (turns <= MAX_TURN);
+        & acceptable(&d, &q_end, &dq_end, s);
     let end = Trig {
         angle: q_end[1],
         s: se,
@@ -226,15 +210,8 @@ fn rk4_checked(
     let a3 = stage(v2[1] * h2, &v3)?;
     let v4 = dq + a3 * 2.0;
     let a4 = stage(v3[1] * dt, &v4)?;
-    // dt / 6 (v1 + 2 v2 + 2 v3 + v4), and for the rates (a h2) / 3 = a dt / 6.
-    let d = (dq + v2 * 2.0 + v3 * 2.0 + v4) * (dt * (1.0 / 6.0));
-    let q_end = q + d;
-    let dq_end = dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (1.0 / 3.0);
-    // Plain arithmetic on the six numbers (this runs every substep): NaN and infinities
-    // fail every comparison below or make the sum NaN.
-    let finite = (q_end.sum() + dq_end.sum()) * 0.0 == 0.0;
-    let turns = d[0].abs().max(d[1].abs()).max(d[2].abs());
-    if !(finite && d[1].abs() <= MAX_MOVE * b.s.abs() && turns <= MAX_TURN) {
+    let (d, q_end, dq_end) = combine(q, dq, [&v2, &v3, &v4], [&a1, &a2, &a3, &a4], dt);
+    if !acceptable(&d, &q_end, &dq_end, b.s) {
         return Err(SubstepError::TooFar { moved: d[1] });
     }
     // No sign test at the end: |d| <= MAX_MOVE |sin beta| < |sin beta|, and the nearest
@@ -247,6 +224,31 @@ fn rk4_checked(
         c,
     };
     Ok((q_end, dq_end, end))
+}
+
+/// RK4's weighted sums: the angles' move dt / 6 (v1 + 2 v2 + 2 v3 + v4), the end state,
+/// and the new rates with (a h2) / 3 = a dt / 6 (the stages' accelerations come times h2).
+#[inline(always)]
+fn combine(
+    q: &Vector3<f64>,
+    dq: &Vector3<f64>,
+    v: [&Vector3<f64>; 3],
+    a: [&Vector3<f64>; 4],
+    dt: f64,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let d = (dq + v[0] * 2.0 + v[1] * 2.0 + v[2]) * (dt * (1.0 / 6.0));
+    let dq_end = dq + (a[0] + a[1] * 2.0 + a[2] * 2.0 + a[3]) * (1.0 / 3.0);
+    (d, q + d, dq_end)
+}
+
+/// Whether a substep's end is finite and moved no angle too far (beta: relative to
+/// |sin beta| = |s|). Plain arithmetic on the six numbers (this runs every substep): NaN
+/// and infinities fail every comparison or make the sum NaN.
+#[inline(always)]
+fn acceptable(d: &Vector3<f64>, q_end: &Vector3<f64>, dq_end: &Vector3<f64>, s: f64) -> bool {
+    let finite = (q_end.sum() + dq_end.sum()) * 0.0 == 0.0;
+    let turns = d[0].abs().max(d[1].abs()).max(d[2].abs());
+    finite & (d[1].abs() <= MAX_MOVE * s.abs()) & (turns <= MAX_TURN)
 }
 
 /// Why a substep could not be completed; `after` is how far into it the state got.
