@@ -11,6 +11,7 @@ pub use continuous::{EventInfo, Quantity};
 
 use super::state::{self, Snapshot};
 use crate::model::{DynModel, ModelInfo, StepResult, VarInfo, VarType, Vars};
+use std::ops::Range;
 
 /// Mirrors fmi2Status and fmi3Status (the same codes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -124,10 +125,10 @@ pub struct Instance {
     log_enabled: Vec<bool>,
     /// Value references of the Real variables the model computes (outputs, locals,
     /// calculated parameters): checked for finiteness whenever they are recomputed.
-    computed: Vec<usize>,
+    computed: Vec<Range<usize>>,
     /// The computed variables the model makes only when read (`Model::deferred`), and
     /// whether their values are older than the other outputs'.
-    computed_deferred: Vec<usize>,
+    computed_deferred: Vec<Range<usize>>,
     deferred_stale: bool,
     /// Per variable, what the checks of a get or set need, precomputed (values.rs).
     access: Vec<values::Access>,
@@ -139,15 +140,19 @@ pub struct Instance {
 }
 
 /// The Real variables the model computes (outputs, locals, calculated parameters) whose
-/// value reference passes `keep`.
-fn computed_reals(info: &ModelInfo, keep: impl Fn(usize) -> bool) -> Vec<usize> {
+/// value reference passes `keep`, as runs of consecutive value references (a run is a
+/// slice of the values, checked in one short loop).
+fn computed_reals(info: &ModelInfo, keep: impl Fn(usize) -> bool) -> Vec<Range<usize>> {
     let computed = |v: &&VarInfo| v.ty == VarType::Real && v.causality.is_computed();
-    info.variables
-        .iter()
-        .filter(computed)
-        .map(|v| v.vr)
-        .filter(|&vr| keep(vr))
-        .collect()
+    let vrs = info.variables.iter().filter(computed).map(|v| v.vr);
+    let mut runs: Vec<Range<usize>> = Vec::new();
+    for vr in vrs.filter(|&vr| keep(vr)) {
+        match runs.last_mut() {
+            Some(r) if r.end == vr => r.end += 1,
+            _ => runs.push(vr..vr + 1),
+        }
+    }
+    runs
 }
 
 /// The result type of the checks inside one call: Err carries the status to return.

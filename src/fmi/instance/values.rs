@@ -3,6 +3,7 @@
 
 use super::{Check, Instance, Phase, Status};
 use crate::model::{Causality, DynModel, ModelInfo, VarInfo, VarType, Variability, TIME};
+use std::ops::Range;
 
 /// One variable's checks in a form the hot path tests in a few instructions: its type and
 /// the phases in which it may be set (a bit per phase code); 4 bytes, so an instance's
@@ -191,23 +192,24 @@ impl Instance {
         Ok(())
     }
 
-    /// Whether any of `vrs` is a deferred output.
-    fn any_deferred(&self, vrs: impl Iterator<Item = u32>) -> bool {
+    /// Whether any of `vrs` is a deferred output (never, for a model without any).
+    fn any_deferred(&self, mut vrs: impl Iterator<Item = u32>) -> bool {
         let deferred = |vr: u32| self.access.get(vr as usize).is_some_and(|a| a.deferred);
-        vrs.into_iter().any(deferred)
+        !self.computed_deferred.is_empty() && vrs.any(deferred)
     }
 
     /// No computed Real value may be NaN or infinite: a model whose arithmetic overflows
     /// (from finite, in-range inputs) reports it instead of handing it out with fmi2OK.
-    pub(super) fn finite(&self, computed: &[usize]) -> Result<(), String> {
-        // x * 0 is 0 for finite x and NaN otherwise: one sum tells, the search says which.
-        let zeros = computed.iter().map(|&vr| self.vars.get(vr) * 0.0);
-        if zeros.fold(0.0, |a, z| a + z) == 0.0 {
+    pub(super) fn finite(&self, computed: &[Range<usize>]) -> Result<(), String> {
+        let values = self.vars.values();
+        let run_finite = |r: &Range<usize>| values[r.clone()].iter().all(|x| x.is_finite());
+        if computed.iter().all(run_finite) {
             return Ok(());
         }
-        match computed.iter().find(|&&vr| !self.vars.get(vr).is_finite()) {
+        let mut vrs = computed.iter().flat_map(|r| r.clone());
+        match vrs.find(|&vr| !self.vars.get(vr).is_finite()) {
             None => Ok(()),
-            Some(&vr) => Err(format!(
+            Some(vr) => Err(format!(
                 "'{}' = {} is not a finite number: the inputs and parameters drive the model out of floating-point range",
                 self.info.variables[vr].name,
                 self.vars.get(vr)
