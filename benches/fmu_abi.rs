@@ -375,33 +375,38 @@ fn main() {
         };
         let xin = input_values(id, inputs.len());
         let mut xout = vec![0.0f64; outputs.len()];
-        let do_step = best(5, steps, || unsafe {
-            let c = b.instance(&params);
+        // Each repetition on a fresh instance made outside the timed loop.
+        let timed = |run: &mut dyn FnMut(fmi2Component)| {
+            (0..7)
+                .map(|_| {
+                    let c = b.instance(&params);
+                    let t = Instant::now();
+                    run(c);
+                    let ns = t.elapsed().as_nanos() as f64 / steps as f64;
+                    unsafe { (a.fmi2FreeInstance)(c) };
+                    ns
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let do_step = timed(&mut |c| unsafe {
             (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
-            let t0 = Instant::now();
             for k in 0..steps {
                 (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
             }
-            black_box(t0);
-            (a.fmi2FreeInstance)(c);
         });
-        // Subtract the instance set-up measured alone (below) from the loop above.
+        let full_step = timed(&mut |c| unsafe {
+            for k in 0..steps {
+                (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
+                (a.fmi2GetReal)(c, outputs.as_ptr(), outputs.len(), xout.as_mut_ptr());
+                (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
+            }
+        });
         let lifecycle = best(5, 2000, || unsafe {
             for _ in 0..2000 {
                 let c = b.instance(&params);
                 (a.fmi2FreeInstance)(c);
             }
         });
-        let do_step = do_step - lifecycle / steps as f64;
-        let full_step = best(5, steps, || unsafe {
-            let c = b.instance(&params);
-            for k in 0..steps {
-                (a.fmi2SetReal)(c, inputs.as_ptr(), inputs.len(), xin.as_ptr());
-                (a.fmi2GetReal)(c, outputs.as_ptr(), outputs.len(), xout.as_mut_ptr());
-                (a.fmi2DoStep)(c, k as f64 * 1e-3, 1e-3, 1);
-            }
-            (a.fmi2FreeInstance)(c);
-        }) - lifecycle / steps as f64;
         let c = b.instance(&params);
         let set = best(5, steps, || unsafe {
             for _ in 0..steps {

@@ -166,6 +166,23 @@ impl Edges<'_> {
     fn sums(&self, lk: f64, lk1: f64, end: f64, sums: &mut Sums) {
         let (p0, p1) = (self.p0, self.p1);
         let w = p1 - p0;
+        let iw = self.inv_w;
+        // One set alone (the other's level 0: so at both ends of the fired sets), the same
+        // pieces as below without the empty ones, one boundary to find instead of three.
+        if lk1 == 0.0 {
+            // Set k: its plateau until F = lk, then F down to p1.
+            let mid = Prefix::at(min(p1 - lk * w, end));
+            add(self.ends.0, &mid, lk, 0.0, sums);
+            add(&mid, self.ends.1, p1 * iw, -iw, sums);
+            return;
+        }
+        if lk == 0.0 {
+            // Set k + 1: R up from p0 until R = lk1, then its plateau.
+            let mid = Prefix::at(min(p0 + lk1 * w, end));
+            add(self.ends.0, &mid, -p0 * iw, iw, sums);
+            add(&mid, self.ends.1, lk1, 0.0, sums);
+            return;
+        }
         // Where the envelope passes from set k to set k + 1: F = R at the middle, or
         // where the lower level meets the other set's edge.
         let switch = if lk <= lk1 {
@@ -177,18 +194,19 @@ impl Edges<'_> {
         let plateau_k1 = max(p0 + lk1 * w, switch);
         let inner = [plateau_k, switch, plateau_k1].map(|x| Prefix::at(min(x, end)));
         let at = [self.ends.0, &inner[0], &inner[1], &inner[2], self.ends.1];
-        let iw = self.inv_w;
         let lines = [(lk, 0.0), (p1 * iw, -iw), (-p0 * iw, iw), (lk1, 0.0)];
         for (j, (a, b)) in lines.into_iter().enumerate() {
-            let (n, s1, s2) = (
-                at[j + 1].n - at[j].n,
-                at[j + 1].s1 - at[j].s1,
-                at[j + 1].s2 - at[j].s2,
-            );
-            sums.mu += a * n + b * s1;
-            sums.p_mu += a * s1 + b * s2;
+            add(at[j], at[j + 1], a, b, sums);
         }
     }
+}
+
+/// Adds the sums of mu = a + b p over the integers p in [from, to) (prefix sums).
+#[inline(always)]
+fn add(from: &Prefix, to: &Prefix, a: f64, b: f64, sums: &mut Sums) {
+    let (n, s1, s2) = (to.n - from.n, to.s1 - from.s1, to.s2 - from.s2);
+    sums.mu += a * n + b * s1;
+    sums.p_mu += a * s1 + b * s2;
 }
 
 /// Comparisons, not f64::min/max: no NaN reaches here, and those handle NaN at a cost.
