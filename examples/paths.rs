@@ -3,7 +3,9 @@
 //!     valgrind --tool=callgrind --callgrind-out-file=/dev/null target/release/examples/paths plant-step 1000
 //! The same work as cargo bench's figures of the same name. PATH: plant-step (fmi2DoStep,
 //! h = 1 ms, the plant spinning), smc-step / fuzzy-step (set every input, get every
-//! output, fmi2DoStep), set-real-6 (fmi2SetReal of the controller's q and dq).
+//! output, fmi2DoStep), set-real-6 (fmi2SetReal of the controller's q and dq). A third
+//! argument sets the plant's max_substep: the time per substep is the difference of two
+//! such runs over the difference of their substep counts.
 
 #[path = "../tests/common/dl.rs"]
 mod dl;
@@ -11,7 +13,7 @@ mod dl;
 use smc_fmu::fmi::fmi2::*;
 use smc_fmu::model::{Causality, VarInfo, VarType};
 
-fn instance(f: &dl::Fmu, cb: &fmi2CallbackFunctions) -> fmi2Component {
+fn instance(f: &dl::Fmu, cb: &fmi2CallbackFunctions, max_substep: Option<f64>) -> fmi2Component {
     let a = &f.api;
     unsafe {
         let c = f.instantiate(cb);
@@ -23,6 +25,10 @@ fn instance(f: &dl::Fmu, cb: &fmi2CallbackFunctions) -> fmi2Component {
             let dq0 = smc_fmu::tables::spherical_motor::DQ0.map(|vr| vr as u32);
             let x = [0.5, -0.3, 0.8];
             assert_eq!((a.fmi2SetReal)(c, dq0.as_ptr(), 3, x.as_ptr()), fmi2OK);
+            if let Some(m) = max_substep {
+                let vr = smc_fmu::tables::spherical_motor::MAX_SUBSTEP as u32;
+                assert_eq!((a.fmi2SetReal)(c, &vr, 1, &m), fmi2OK);
+            }
         }
         assert_eq!((a.fmi2ExitInitializationMode)(c), fmi2OK);
         c
@@ -44,6 +50,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let path = args.get(1).map(String::as_str).unwrap_or("plant-step");
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1000);
+    let max_substep: Option<f64> = args.get(3).and_then(|s| s.parse().ok());
     let id = match path {
         "plant-step" => "SphericalMotor",
         "fuzzy-step" => "FuzzySMC",
@@ -56,7 +63,7 @@ fn main() {
     };
     let cb = dl::callbacks_with(dl::quiet, std::ptr::null_mut());
     let a = &f.api;
-    let c = instance(&f, &cb);
+    let c = instance(&f, &cb, max_substep);
     // Controllers: q, dq are value references 0..5 (the generated tables' order).
     let six = [0u32, 1, 2, 3, 4, 5];
     let (inputs, outputs) = (
