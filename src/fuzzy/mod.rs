@@ -116,12 +116,6 @@ pub struct Variable {
     pub sets: Vec<Triangle>,
 }
 
-impl Variable {
-    pub fn clip(&self, x: f64) -> f64 {
-        x.clamp(self.min, self.max)
-    }
-}
-
 /// The rule base as a table: `rules[j][i]` is the output set of the rule
 /// "if x1 is set i and x2 is set j". Every combination has a rule.
 #[derive(Clone, Debug, PartialEq)]

@@ -140,10 +140,8 @@ impl Model for SphericalMotor {
             }
         }
         vars.set_vec3(v::SHAFT, &r.column(2).into_owned());
+        // Resolved at `time`: update_outputs, which runs first, refuses it otherwise.
         let d = disturbance(vars);
-        if let Some(why) = d.unresolved(time) {
-            return Err(why);
-        }
         let dist = d.value(self.interval(&d, time));
         vars.set_vec3(v::TAU_DIST, &dist);
         let energy = dynamics::kinetic_energy_sc(m, sb, cb, &self.dq);

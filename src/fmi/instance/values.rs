@@ -5,9 +5,10 @@ use super::{Check, Instance, Phase, Status};
 use crate::model::{Causality, DynModel, ModelInfo, VarInfo, VarType, Variability, TIME};
 use std::ops::Range;
 
-/// One variable's checks in a form the hot path tests in a few instructions: its type and
-/// the phases in which it may be set (a bit per phase code); 4 bytes, so an instance's
-/// table stays small. Anything that fails goes the slow way, for the message.
+/// One variable's checks in a form the hot path tests in a few instructions: its type,
+/// whether it is a deferred output, and the phases in which it may be set at all and with
+/// any finite value (a bit per phase code); 8 bytes, so an instance's table stays small.
+/// Anything that fails goes the slow way, for the message.
 #[derive(Clone, Copy, Debug)]
 #[repr(align(8))] // 8 bytes: indexed by a shift
 pub(super) struct Access {
