@@ -10,6 +10,8 @@ mod dl;
 
 #[path = "fmu_abi/compare.rs"]
 mod compare;
+#[path = "fmu_abi/targets.rs"]
+mod targets;
 
 use smc_fmu::fmi::fmi2::*;
 use smc_fmu::model::{Causality, ModelInfo};
@@ -254,6 +256,23 @@ fn row(md: &str, first: &str) -> Vec<f64> {
         .unwrap_or_default()
 }
 
+/// " of <CPU model> at <MHz> MHz" from /proc/cpuinfo, where there is one: times are
+/// only comparable on the same kind of machine.
+fn cpu() -> String {
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let field = |name: &str| {
+        info.lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.split(':').nth(1))
+            .map(|v| v.trim().to_string())
+    };
+    match (field("model name"), field("cpu MHz")) {
+        (Some(m), Some(f)) => format!(" of {m} at {f} MHz"),
+        (Some(m), None) => format!(" of {m}"),
+        _ => String::new(),
+    }
+}
+
 /// Each performance target against what this run measured.
 fn targets_met(md: &str) -> Vec<String> {
     let verdict = |ok: bool| if ok { "met" } else { "NOT met" };
@@ -272,7 +291,7 @@ fn targets_met(md: &str) -> Vec<String> {
         "plant fmi2DoStep, h = 1 ms",
         row(md, "SphericalMotor |")[0],
         "ns",
-        550.0,
+        targets::limit("SphericalMotor"),
     );
     for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
         push(
@@ -282,24 +301,21 @@ fn targets_met(md: &str) -> Vec<String> {
             100.0,
         );
     }
-    for (c, limit) in [
-        ("SMC", 100.0),
-        ("SaturationSMC", 100.0),
-        ("PDParallelSMC", 100.0),
-        ("FuzzySMC", 300.0),
-    ] {
+    for c in ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"] {
         push(
             &format!("{c} set inputs + get outputs + doStep"),
             row(md, &format!("{c} |"))[1],
             "ns",
-            limit,
+            targets::limit(&format!("{c} full step")),
         );
     }
+    let closed = |c: &str| targets::limit(&format!("closed loop SphericalMotor + {c},"));
     for (c, limit) in [
-        ("SMC", 5.5),
+        ("SMC", closed("SMC")),
+        // Issue 14 left these at the earlier issue's limit.
         ("SaturationSMC", 15.0),
         ("PDParallelSMC", 15.0),
-        ("FuzzySMC", 7.5),
+        ("FuzzySMC", closed("FuzzySMC")),
     ] {
         push(
             &format!("closed loop with {c}, 8 s at 1 ms"),
@@ -312,7 +328,7 @@ fn targets_met(md: &str) -> Vec<String> {
         "fmi2SetReal of 6 inputs (SMC)",
         row(md, "SetReal 6 |")[0],
         "ns",
-        15.0,
+        targets::limit("fmi2SetReal of 6"),
     );
     push(
         "handle check per call",
@@ -523,10 +539,11 @@ fn main() {
     let mut out = String::new();
     writeln!(
         out,
-        "Measured by `cargo bench` (benches/fmu_abi.rs) on {} core(s).\n",
+        "Measured by `cargo bench` (benches/fmu_abi.rs) on {} core(s){}.\n",
         std::thread::available_parallelism()
             .map(|n| n.get())
-            .unwrap_or(1)
+            .unwrap_or(1),
+        cpu()
     )
     .unwrap();
     out.push_str(&md);

@@ -3,6 +3,7 @@
 //! that the ratios hold whatever else the machine does; and the plant's state after 8 s
 //! through both (examples/plant_state).
 
+use super::targets::{scaled_targets, Target, TARGETS};
 use super::{best, closed_loop, dl, input_values, instruction_counts, of_causality, vrs, Bench};
 use smc_fmu::model::Causality;
 use std::path::Path;
@@ -90,40 +91,38 @@ pub fn report(baseline: Option<&Path>) -> Vec<String> {
         ),
         "|---|---|---|---|".into(),
     ];
-    let mut row = |what: String, unit: &str, (n, b): (f64, f64)| {
+    // (target, measured now, measured before), in the order of TARGETS.
+    let mut measured: Vec<(Target, f64, f64)> = Vec::new();
+    let mut row = |t: &Target, (n, b): (f64, f64)| {
         out.push(format!(
-            "| {what} | {b:.2} {unit} | {n:.2} {unit} | {:.3} |",
-            n / b
+            "| {} | {b:.2} {unit} | {n:.2} {unit} | {:.3} |",
+            t.what,
+            n / b,
+            unit = t.unit
         ));
+        measured.push((*t, n, b));
     };
+    let [plant, full @ .., set6, loop_smc, loop_fuzzy] = &TARGETS;
     row(
-        "SphericalMotor fmi2DoStep, h = 1 ms".into(),
-        "ns",
+        plant,
         interleaved(7, &now[0], &before[0], |b| plant_step(b, 20_000)),
     );
-    for k in 1..now.len() {
-        let what = format!(
-            "{} full step (set inputs + get outputs + doStep)",
-            now[k].f.id
-        );
+    for (k, t) in full.iter().enumerate().map(|(k, t)| (k + 1, t)) {
         row(
-            what,
-            "ns",
+            t,
             interleaved(7, &now[k], &before[k], |b| full_step(b, 20_000)),
         );
     }
     row(
-        "fmi2SetReal of 6 inputs (SMC)".into(),
-        "ns",
+        set6,
         interleaved(7, &now[1], &before[1], |b| set_six(b, 200_000)),
     );
-    for k in [1, 4] {
-        let what = format!("closed loop SphericalMotor + {}, 8 s at 1 ms", now[k].f.id);
+    for (k, t) in [(1, loop_smc), (4, loop_fuzzy)] {
         let ms = |p: &[Bench]| best(1, 1, || closed_loop(&p[0], &p[k], 8000)) / 1e6;
         let (n, b) = (0..7).fold((f64::INFINITY, f64::INFINITY), |(n, b), _| {
             (n.min(ms(&now)), b.min(ms(&before)))
         });
-        row(what, "ms", (n, b));
+        row(t, (n, b));
     }
     out.push(String::new());
     let (counts_now, counts_before) = (instruction_counts(None), instruction_counts(Some(lib)));
@@ -149,6 +148,8 @@ pub fn report(baseline: Option<&Path>) -> Vec<String> {
     }
     out.push(String::new());
     out.extend(plant_states(lib, &rev));
+    out.push(String::new());
+    out.extend(scaled_targets(&measured, &rev));
     out
 }
 
