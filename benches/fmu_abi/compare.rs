@@ -153,6 +153,9 @@ pub fn report(baseline: Option<&Path>) -> Vec<String> {
     out
 }
 
+/// A plant_state run: its arguments, and the baseline's library or None for this build.
+type Run<'a> = (&'a str, Option<&'a Path>);
+
 /// q and dq after 8 s through each build (examples/plant_state), per scenario.
 fn plant_states(lib: &Path, rev: &str) -> Vec<String> {
     let exe = dl::fmu_dir()
@@ -176,26 +179,30 @@ fn plant_states(lib: &Path, rev: &str) -> Vec<String> {
         format!("| plant state after 8 s at 1 ms (examples/plant_state), this build vs {rev} | max abs difference of q [rad] | of dq [rad/s] |"),
         "|---|---|---|".into(),
     ];
-    let sensitivity =
-        "for scale: the driven run of this build, dq0[1] changed by 1e-13 rad/s, vs unchanged";
-    for (scenario, what, other) in [
+    // Each row: what, and the two runs (scenario, baseline library or this build).
+    let (free, driven) = (
+        "spinning freely (dq0 = (1.5, -0.7, 2.2) rad/s, no torque, no disturbance)",
+        "the same with a scripted torque and the disturbance on (std 0.3 N m)",
+    );
+    let scale = |build: &str| {
+        format!("for scale: {build}'s driven run with dq0[1] changed by 1e-15 rad/s (about 5 ulp) vs unchanged")
+    };
+    let rows: [(String, Run, Run); 4] = [
+        (free.into(), ("free", None), ("free", Some(lib))),
+        (driven.into(), ("driven", None), ("driven", Some(lib))),
         (
-            "free",
-            "spinning freely (dq0 = (1.5, -0.7, 2.2) rad/s, no torque, no disturbance)",
-            None,
+            scale("this build"),
+            ("driven 1e-15", None),
+            ("driven", None),
         ),
         (
-            "driven",
-            "the same with a scripted torque and the disturbance on (std 0.3 N m)",
-            None,
+            scale(rev),
+            ("driven 1e-15", Some(lib)),
+            ("driven", Some(lib)),
         ),
-        ("driven 1e-13", sensitivity, Some("driven")),
-    ] {
-        let (now, other) = match other {
-            None => (run(scenario, None), run(scenario, Some(lib))),
-            Some(o) => (run(scenario, None), run(o, None)),
-        };
-        match (now, other) {
+    ];
+    for (what, (sa, la), (sb, lb)) in rows {
+        match (run(sa, la), run(sb, lb)) {
             (Some(n), Some(b)) => {
                 let d =
                     |r: std::ops::Range<usize>| r.map(|i| (n[i] - b[i]).abs()).fold(0.0, f64::max);
