@@ -5,7 +5,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 source scripts/venv.sh
-source scripts/toolchains.sh build
+source scripts/toolchains.sh test # test: with Wine, for the win64 build's table
 cargo run --release --bin package
 cargo build --release --lib # the native build, compared with the portable one in the FMUs
 cargo build --release --example paths # the hot paths, run under callgrind for instruction counts
@@ -29,5 +29,7 @@ SMC_FMU_BASELINE="$baseline/target/release/libsmc_fmu.so" SMC_FMU_BASELINE_REV="
   SMC_FMU_SLP_LIBRARY="$root/target/default-flags/release/libsmc_fmu.so" \
   cargo bench --bench fmu_abi
 cp target/bench-results.md results/bench.md
+# The portable builds against each other: linux64 and win64 (under Wine) through the C importer.
+{ echo; python3 scripts/platform_bench.py; } >> results/bench.md
 python3 scripts/readme.py bench results/bench.md
 echo "wrote results/bench.md and README.md's performance block"

@@ -9,7 +9,9 @@
  *   plant LIBRARY GUID | controller LIBRARY GUID | plant_out N VR*N (q, dq) |
  *   plant_in N VR*N (tau) | controller_in N VR*N (q, dq) | controller_out N VR*N (tau) |
  *   plant_param VR VALUE | steps N | step H
- * TRACE: one line per communication point: t, q[1..3] (plant), tau[1..3] (controller).
+ * TRACE: one line per communication point: t, q[1..3] (plant), tau[1..3] (controller),
+ * kept in memory during the loop and written after it, so that the loop's time printed on
+ * stdout ("loop: X ns per communication step") is that of the FMI calls alone.
  * Then FMU states and stale handles are checked on the plant (check_states_and_handles). */
 #include <stdarg.h>
 #include <stdio.h>
@@ -19,10 +21,23 @@
 #include <windows.h>
 #define LOAD(path) ((void *)LoadLibraryA(path))
 #define SYMBOL(lib, name) ((void *)GetProcAddress((HMODULE)(lib), name))
+/* A monotonic clock in ns. */
+static double now_ns(void) {
+    LARGE_INTEGER t, f;
+    QueryPerformanceCounter(&t);
+    QueryPerformanceFrequency(&f);
+    return (double)t.QuadPart * 1e9 / (double)f.QuadPart;
+}
 #else
 #include <dlfcn.h>
+#include <time.h>
 #define LOAD(path) dlopen(path, RTLD_NOW | RTLD_LOCAL)
 #define SYMBOL(lib, name) dlsym(lib, name)
+static double now_ns(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
+}
 #endif
 
 /* The types this importer needs. FMI 2.0 (fmi2TypesPlatform.h "default") by default;
@@ -288,15 +303,19 @@ int main(int argc, char **argv) {
         check(set(&plant, &params[i], &param_value[i]), "set parameter");
     check(plant.exit_init(plant.c), "ExitInitializationMode (plant)");
     check(ctrl.exit_init(ctrl.c), "ExitInitializationMode (controller)");
-    FILE *out = fopen(argv[2], "w");
-    if (!out) return 2;
-    double y[6], u[3];
+    if (steps < 0 || steps > 100000000) return 3;
+    double *trace = malloc(sizeof(double) * 7 * (size_t)(steps + 1));
+    if (!trace) return 2;
+    long rows = 0;
+    double started = now_ns();
     for (long k = 0; k <= steps; k++) {
-        double t = k * h;
-        check(get(&plant, &p_out, y), "get (plant)");
-        check(set(&ctrl, &c_in, y), "set (controller)");
+        double t = k * h, *y = trace + 7 * k + 1, *u = y + 3, q_dq[6];
+        check(get(&plant, &p_out, q_dq), "get (plant)");
+        check(set(&ctrl, &c_in, q_dq), "set (controller)");
         check(get(&ctrl, &c_out, u), "get (controller)");
-        fprintf(out, "%.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", t, y[0], y[1], y[2], u[0], u[1], u[2]);
+        trace[7 * k] = t;
+        memcpy(y, q_dq, sizeof(double) * 3);
+        rows = k + 1;
         if (k < steps) {
             check(set(&plant, &p_in, u), "set (plant)");
             check(step(&plant, plant.c, t, h), "DoStep (plant)");
@@ -304,7 +323,16 @@ int main(int argc, char **argv) {
         }
         if (failures) break;
     }
+    double elapsed = now_ns() - started;
+    if (steps > 0) printf("loop: %.1f ns per communication step\n", elapsed / (double)steps);
+    FILE *out = fopen(argv[2], "w");
+    if (!out) return 2;
+    for (long k = 0; k < rows; k++) {
+        const double *r = trace + 7 * k;
+        fprintf(out, "%.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", r[0], r[1], r[2], r[3], r[4], r[5], r[6]);
+    }
     fclose(out);
+    free(trace);
     check(ctrl.terminate(ctrl.c), "Terminate (controller)");
     ctrl.release(ctrl.c);
     check_states_and_handles(&plant, &p_out, steps * h, h, cb, ctrl_guid);

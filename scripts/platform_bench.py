@@ -1,0 +1,51 @@
+"""Benchmark (not a test) of the packaged FMUs' portable builds against each other: the
+closed loop of the C importer (fmu-tests/harness/loop.c, which times its loop of FMI calls)
+with the linux64 libraries, and built with mingw with the win64 DLLs under Wine, which runs
+the DLL's code on this processor as it is. Prints a Markdown table; scripts/bench.sh adds it
+to results/bench.md. Each figure is the fastest of REPS runs, the platforms alternating."""
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "fmu-tests"))
+import test_platforms as tp  # noqa: E402  (its importer build and config are the tests')
+
+REPS = 15
+CONTROLLERS = ["SMC", "FuzzySMC"]
+
+
+def loop_ns(controller, platform):
+    """One run of the importer: its loop's time per communication step [ns]."""
+    exe = tp.build_harness(platform, 2)
+    cfg = tp.config(controller, "nominal", platform, 2)
+    out = tp.WORK / f"bench_{controller}_{platform}.txt"
+    arg = tp.wine_path if platform == "win64" else str
+    runner = [tp.wine()] if platform == "win64" else []
+    env = dict(os.environ, WINEPREFIX=str(tp.ROOT / "target" / "wineprefix"), WINEDEBUG="-all")
+    r = subprocess.run(runner + [str(exe), arg(cfg), arg(out)], capture_output=True, text=True,
+                       env=env, timeout=600)
+    found = re.search(r"loop: ([\d.]+) ns per communication step", r.stdout)
+    if r.returncode != 0 or not found:
+        sys.exit(f"{platform} {controller}: the importer failed: {r.stdout}{r.stderr}")
+    return float(found.group(1))
+
+
+def main():
+    lines = ["| closed loop SphericalMotor + controller, 8 s at 1 ms, through the C importer | "
+             "linux64 (gcc importer) [ns per step] | win64 under Wine (mingw importer) [ns per step] | "
+             "win64 / linux64 |", "|---|---|---|---|"]
+    for c in CONTROLLERS:
+        best = {"linux64": float("inf"), "win64": float("inf")}
+        for _ in range(REPS):
+            for platform in best:
+                best[platform] = min(best[platform], loop_ns(c, platform))
+        lin, win = best["linux64"], best["win64"]
+        lines.append(f"| {c} | {lin:.0f} | {win:.0f} | {win / lin:.3f} |")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
