@@ -93,7 +93,8 @@ pub fn report(baseline: Option<&Path>) -> Vec<String> {
     ];
     // (target, measured now, measured before), in the order of TARGETS.
     let mut measured: Vec<(Target, f64, f64)> = Vec::new();
-    let mut row = |t: &Target, (n, b): (f64, f64)| {
+    let mut row = |t: &Target, id: &str, (n, b): (f64, f64)| {
+        assert!(t.what.contains(id), "{} is not a path of {id}", t.what);
         out.push(format!(
             "| {} | {b:.2} {unit} | {n:.2} {unit} | {:.3} |",
             t.what,
@@ -105,16 +106,19 @@ pub fn report(baseline: Option<&Path>) -> Vec<String> {
     let [plant, full @ .., set6, loop_smc, loop_fuzzy] = &TARGETS;
     row(
         plant,
+        &now[0].f.id,
         interleaved(7, &now[0], &before[0], |b| plant_step(b, 20_000)),
     );
     for (k, t) in full.iter().enumerate().map(|(k, t)| (k + 1, t)) {
         row(
             t,
+            &now[k].f.id,
             interleaved(7, &now[k], &before[k], |b| full_step(b, 20_000)),
         );
     }
     row(
         set6,
+        &now[1].f.id,
         interleaved(7, &now[1], &before[1], |b| set_six(b, 200_000)),
     );
     for (k, t) in [(1, loop_smc), (4, loop_fuzzy)] {
@@ -122,7 +126,7 @@ pub fn report(baseline: Option<&Path>) -> Vec<String> {
         let (n, b) = (0..7).fold((f64::INFINITY, f64::INFINITY), |(n, b), _| {
             (n.min(ms(&now)), b.min(ms(&before)))
         });
-        row(t, (n, b));
+        row(t, &now[k].f.id, (n, b));
     }
     out.push(String::new());
     let (counts_now, counts_before) = (instruction_counts(None), instruction_counts(Some(lib)));

@@ -14,56 +14,66 @@ pub struct Target {
     pub issue_before: Option<f64>,
 }
 
-const fn target(what: &'static str, unit: &'static str, limit: f64, before: f64) -> Target {
+const fn target(
+    what: &'static str,
+    unit: &'static str,
+    limit: f64,
+    issue_before: Option<f64>,
+) -> Target {
     Target {
         what,
         unit,
         limit,
-        issue_before: if before > 0.0 { Some(before) } else { None },
+        issue_before,
     }
 }
 
 /// In the order the before/now table measures them: the plant, the four controllers'
 /// full steps (SMC, SaturationSMC, PDParallelSMC, FuzzySMC), SetReal of 6, the closed
-/// loops with SMC and FuzzySMC. 0: the issue gives no time for the baseline.
+/// loops with SMC and FuzzySMC.
 pub const TARGETS: [Target; 8] = [
-    target("SphericalMotor fmi2DoStep, h = 1 ms", "ns", 550.0, 790.0),
+    target(
+        "SphericalMotor fmi2DoStep, h = 1 ms",
+        "ns",
+        550.0,
+        Some(790.0),
+    ),
     target(
         "SMC full step (set inputs + get outputs + doStep)",
         "ns",
         100.0,
-        175.0,
+        Some(175.0),
     ),
     target(
         "SaturationSMC full step (set inputs + get outputs + doStep)",
         "ns",
         100.0,
-        0.0,
+        None,
     ),
     target(
         "PDParallelSMC full step (set inputs + get outputs + doStep)",
         "ns",
         100.0,
-        0.0,
+        None,
     ),
     target(
         "FuzzySMC full step (set inputs + get outputs + doStep)",
         "ns",
         300.0,
-        735.0,
+        Some(735.0),
     ),
-    target("fmi2SetReal of 6 inputs (SMC)", "ns", 15.0, 36.0),
+    target("fmi2SetReal of 6 inputs (SMC)", "ns", 15.0, Some(36.0)),
     target(
         "closed loop SphericalMotor + SMC, 8 s at 1 ms",
         "ms",
         5.5,
-        0.0,
+        None,
     ),
     target(
         "closed loop SphericalMotor + FuzzySMC, 8 s at 1 ms",
         "ms",
         7.5,
-        0.0,
+        None,
     ),
 ];
 
