@@ -194,15 +194,22 @@ def fresh_difference_files():
         (WORK / f"{name}.txt").unlink(missing_ok=True)
 
 
-def run_loop(controller, scenario, platform, fmi):
-    """Runs the C importer for `platform` (under Wine / qemu where needed); its trace."""
+def run_importer(platform, fmi, cfg, out):
+    """Runs the C importer for `platform` (under Wine / qemu where needed) on config file
+    `cfg`, writing its trace to `out`; the finished process."""
     exe = build_harness(platform, fmi)
-    cfg = config(controller, scenario, platform, fmi)
-    out = WORK / f"{controller}_{scenario}_{platform}_fmi{fmi}.txt"
     arg = wine_path if platform == "win64" else str
     env = dict(os.environ, WINEPREFIX=str(ROOT / "target" / "wineprefix"), WINEDEBUG="-all")
     runner = {"linux64": [], "win64": [wine()], "aarch64": [qemu(), "-L", "/usr/aarch64-linux-gnu"]}[platform]
-    r = subprocess.run(runner + [str(exe), arg(cfg), arg(out)], capture_output=True, text=True, env=env, timeout=900)
+    return subprocess.run(runner + [str(exe), arg(cfg), arg(out)], capture_output=True, text=True, env=env,
+                          timeout=900)
+
+
+def run_loop(controller, scenario, platform, fmi):
+    """The C importer's closed loop for `platform`; its trace."""
+    cfg = config(controller, scenario, platform, fmi)
+    out = WORK / f"{controller}_{scenario}_{platform}_fmi{fmi}.txt"
+    r = run_importer(platform, fmi, cfg, out)
     assert r.returncode == 0, (platform, fmi, r.stdout, r.stderr)
     assert "closed loop, states and handles: ok" in r.stdout, (platform, fmi, r.stdout)
     return np.loadtxt(out)

@@ -4,9 +4,7 @@ with the linux64 libraries, and built with mingw with the win64 DLLs under Wine,
 the DLL's code on this processor as it is. Prints a Markdown table; scripts/bench.sh adds it
 to results/bench.md. Each figure is the fastest of REPS runs, the platforms alternating."""
 
-import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
@@ -17,16 +15,9 @@ REPS = 15
 CONTROLLERS = ["SMC", "FuzzySMC"]
 
 
-def loop_ns(controller, platform):
-    """One run of the importer: its loop's time per communication step [ns]."""
-    exe = tp.build_harness(platform, 2)
-    cfg = tp.config(controller, "nominal", platform, 2)
-    out = tp.WORK / f"bench_{controller}_{platform}.txt"
-    arg = tp.wine_path if platform == "win64" else str
-    runner = [tp.wine()] if platform == "win64" else []
-    env = dict(os.environ, WINEPREFIX=str(tp.ROOT / "target" / "wineprefix"), WINEDEBUG="-all")
-    r = subprocess.run(runner + [str(exe), arg(cfg), arg(out)], capture_output=True, text=True,
-                       env=env, timeout=600)
+def loop_ns(controller, platform, cfg):
+    """One run of the importer on `cfg`: its loop's time per communication step [ns]."""
+    r = tp.run_importer(platform, 2, cfg, tp.WORK / f"bench_{controller}_{platform}.txt")
     found = re.search(r"loop: ([\d.]+) ns per communication step", r.stdout)
     if r.returncode != 0 or not found:
         sys.exit(f"{platform} {controller}: the importer failed: {r.stdout}{r.stderr}")
@@ -38,10 +29,12 @@ def main():
              "linux64 (gcc importer) [ns per step] | win64 under Wine (mingw importer) [ns per step] | "
              "win64 / linux64 |", "|---|---|---|---|"]
     for c in CONTROLLERS:
-        best = {"linux64": float("inf"), "win64": float("inf")}
+        # One config (and unpacked FMUs) per platform, made before the timed runs.
+        cfgs = {p: tp.config(c, "nominal", p, 2) for p in ("linux64", "win64")}
+        best = {p: float("inf") for p in cfgs}
         for _ in range(REPS):
-            for platform in best:
-                best[platform] = min(best[platform], loop_ns(c, platform))
+            for platform, cfg in cfgs.items():
+                best[platform] = min(best[platform], loop_ns(c, platform, cfg))
         lin, win = best["linux64"], best["win64"]
         lines.append(f"| {c} | {lin:.0f} | {win:.0f} | {win / lin:.3f} |")
     print("\n".join(lines))
