@@ -31,6 +31,21 @@ def disturbance(std: float, seed: int, k: int) -> np.ndarray:
     return np.array([std * normal(seed, k, i) for i in (1, 2, 3)])
 
 
+def band_limited(std: float, bandwidth: float, seed: int, t) -> np.ndarray:
+    """The band-limited disturbance at times t (rows) as the spec defines it: per axis 8
+    sines, frequencies uniform in [0.1, 1) x bandwidth, phases uniform in [0, 2 pi), from
+    splitmix64 seeded with seed + 0x5DEECE66D1CE4E5B, amplitude std sqrt(2/8)."""
+    s = (seed + 0x5DEECE66D1CE4E5B) & MASK64
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    out = np.zeros((len(t), 3))
+    for i in range(3):
+        for j in range(8):
+            m = 2 * (8 * i + j)
+            f = bandwidth * (0.1 + 0.9 * uniform(s, m))
+            out[:, i] += np.sin(2 * math.pi * f * t + 2 * math.pi * uniform(s, m + 1))
+    return std * math.sqrt(2 / 8) * out
+
+
 def matrices(Ia: float, Ic: float, beta: float):
     s, c = math.sin(beta), math.cos(beta)
     H = np.array([[Ia * s * s + Ic * c * c, 0.0, Ic * c], [0.0, Ia, 0.0], [Ic * c, 0.0, Ic]])

@@ -82,12 +82,12 @@ def test_hf_metric_has_no_leakage_and_agrees_with_a_filter():
     dt = 1e-3
     t = np.arange(0.0, 7.0, dt)
     smooth = 1.0 - np.exp(-t / 0.3)
-    assert metrics.hf_rms(smooth, dt) < 1e-5
+    assert metrics.hf_rms(smooth, dt, 50.0) < 1e-5
     assert filtered_hf_rms(smooth, dt) < 1e-5
     a = 0.01
     for x in [smooth + a * np.sin(2 * np.pi * 120 * t), smooth + a * np.sign(np.sin(2 * np.pi * 200 * t + 0.1))]:
         want = filtered_hf_rms(x, dt)
-        assert want == pytest.approx(metrics.hf_rms(x, dt), rel=1e-3)
+        assert want == pytest.approx(metrics.hf_rms(x, dt, 50.0), rel=1e-3)
         assert a / 2 < want < a * 1.01
 
 
@@ -111,25 +111,25 @@ def independent_metrics(t, q, tau, target):
     late = [(q[k][i] - target[i]) ** 2 for k in range(n) for i in range(3) if t[k] >= 2.0 - 1e-12]
     out["rms_error_late"] = math.sqrt(sum(late) / len(late))
     out["peak_torque"] = max(abs(x) for row in tau for x in row)
-    out["chattering_tv"] = sum(abs(tau[k + 1][i] - tau[k][i]) for k in range(n - 1) for i in range(3)) / (t[-1] - t[0])
+    lk = [k for k in range(n) if t[k] >= metrics.STEP_WINDOW - 1e-12]
+    out["torque_tv"] = sum(abs(tau[k + 1][i] - tau[k][i]) for k in lk[:-1] for i in range(3)) / (t[lk[-1]] - t[lk[0]])
     # High-frequency RMS by another method than the metric's (Welch spectrum): a
     # time-domain 8th-order Butterworth high-pass, run forwards and backwards, on the
     # linearly detrended signal; RMS without the first and last 10% (filter transients).
-    idx = [k for k in range(n) if t[k] >= 1.0 - 1e-12]
-    out["hf_torque_rms"] = math.sqrt(sum(filtered_hf_rms(np.array([tau[k][i] for k in idx]), t[1] - t[0]) ** 2
-                                         for i in range(3)) / 3)
+    out["chattering_rms"] = math.sqrt(sum(filtered_hf_rms(np.array([tau[k][i] for k in lk]), t[1] - t[0],
+                                                          metrics.CHATTER_CUTOFF) ** 2 for i in range(3)) / 3)
     return out
 
 
 @pytest.mark.parametrize("controller", ["SMC", "FuzzySMC"])
 def test_metrics_equal_an_independent_computation(controller):
-    r = cosim.closed_loop(controller, cosim.SCENARIOS["uncertain"], stop=2.5)
+    r = cosim.closed_loop(controller, cosim.STUDY_SCENARIOS["uncertain_smooth"], stop=4.0)
     target = np.array([1.0, math.pi / 4 + 1.0, 1.0])
     got = metrics.compute(r, target)
     want = independent_metrics(list(r["time"]), r["q"].tolist(), r["tau"].tolist(), target)
     for k, v in want.items():
-        if k == "hf_torque_rms":  # two methods: agree to the spectral resolution
+        if k == "chattering_rms":  # two methods: agree to their resolution
             assert got[k] == pytest.approx(v, rel=0.1), k
         else:
             assert got[k] == pytest.approx(v, rel=1e-9, abs=1e-12), k
-    assert got["chattering_tv"] > 0 and got["hf_torque_rms"] > 0
+    assert got["torque_tv"] > 0 and got["chattering_rms"] > 0

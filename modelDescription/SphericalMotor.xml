@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="SphericalMotor" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f001}"
-  description="3-DOF spherical motor: rigid axisymmetric rotor in ZYZ Euler angles, H(q) q'' + B(q) v1 + C(q) v2 = tau + tau_dist, with forward kinematics and a reproducible disturbance"
+  description="3-DOF spherical motor: rigid axisymmetric rotor in ZYZ Euler angles, H(q) q'' + B(q) v1 + C(q) v2 = tau + tau_dist, with forward kinematics and a reproducible disturbance (held or band-limited)"
   generationTool="smc-fmu" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
   <ModelExchange modelIdentifier="SphericalMotor" needsExecutionTool="false" completedIntegratorStepNotNeeded="true"
     canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"
@@ -11,6 +11,7 @@
     canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"/>
+    <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
@@ -62,15 +63,15 @@
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <!-- index 9 -->
-    <ScalarVariable name="disturbance_std" valueReference="8" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of the external disturbance torque, 0 = off">
+    <ScalarVariable name="disturbance_std" valueReference="8" causality="parameter" variability="fixed" initial="exact" description="Standard deviation (RMS per axis) of the external disturbance torque, 0 = off">
       <Real unit="N.m" min="0" start="0"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="disturbance_hold" valueReference="9" causality="parameter" variability="fixed" initial="exact" description="Hold time T of the piecewise constant disturbance">
+    <ScalarVariable name="disturbance_hold" valueReference="9" causality="parameter" variability="fixed" initial="exact" description="Hold time T of the piecewise constant disturbance (disturbance_kind = 0)">
       <Real unit="s" min="0" start="0.01"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="disturbance_seed" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="Seed of the splitmix64 disturbance generator">
+    <ScalarVariable name="disturbance_seed" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="Seed of the splitmix64 disturbance generator (both kinds)">
       <Integer min="0" start="2016"/>
     </ScalarVariable>
     <!-- index 12 -->
@@ -162,15 +163,15 @@
       <Real unit="1"/>
     </ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="tau_dist[1]" valueReference="33" causality="output" variability="discrete" initial="calculated" description="External disturbance torque currently applied (alpha)">
+    <ScalarVariable name="tau_dist[1]" valueReference="33" causality="output" variability="continuous" initial="calculated" description="External disturbance torque currently applied (alpha)">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="tau_dist[2]" valueReference="34" causality="output" variability="discrete" initial="calculated" description="External disturbance torque currently applied (beta)">
+    <ScalarVariable name="tau_dist[2]" valueReference="34" causality="output" variability="continuous" initial="calculated" description="External disturbance torque currently applied (beta)">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="tau_dist[3]" valueReference="35" causality="output" variability="discrete" initial="calculated" description="External disturbance torque currently applied (gamma)">
+    <ScalarVariable name="tau_dist[3]" valueReference="35" causality="output" variability="continuous" initial="calculated" description="External disturbance torque currently applied (gamma)">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 37 -->
@@ -188,6 +189,14 @@
     <!-- index 40 -->
     <ScalarVariable name="ddq[3]" valueReference="39" causality="local" variability="continuous" initial="calculated" description="Euler angle acceleration, the derivative of dq (gamma)">
       <Real derivative="21" unit="rad/s2"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="disturbance_kind" valueReference="40" causality="parameter" variability="fixed" initial="exact" description="Kind of the external disturbance: 0 = held (piecewise constant Gaussian, new every disturbance_hold), 1 = band-limited (seeded multisine below disturbance_bandwidth, smooth in time)">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="disturbance_bandwidth" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Upper frequency limit of the band-limited disturbance (disturbance_kind = 1): 8 sines per axis at frequencies in [0.1, 1) times this">
+      <Real unit="Hz" min="0" start="2"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -242,9 +251,9 @@
       <Unknown index="31" dependencies="3 4"/>
       <Unknown index="32" dependencies="3 4"/>
       <Unknown index="33" dependencies="3 4"/>
-      <Unknown index="34" dependencies="9 10 11"/>
-      <Unknown index="35" dependencies="9 10 11"/>
-      <Unknown index="36" dependencies="9 10 11"/>
+      <Unknown index="34" dependencies="9 10 11 41 42"/>
+      <Unknown index="35" dependencies="9 10 11 41 42"/>
+      <Unknown index="36" dependencies="9 10 11 41 42"/>
       <Unknown index="37" dependencies="1 2 4 6 7 8"/>
       <Unknown index="38"/>
       <Unknown index="39"/>

@@ -1,4 +1,11 @@
-"""The comparison metrics of SPEC section 5, from a closed-loop trace."""
+"""The comparison metrics (docs of the study: the metrics), from a closed-loop trace.
+
+Chattering is the torque's content above CHATTER_CUTOFF: the part of the torque that no
+task of this study needs. The band-limited disturbance (2 Hz) and the step's smooth
+response have no power there, so a controller that applies exactly the torque the task
+needs (the ComputedTorque yardstick) scores near zero. It is measured apart in the step's
+transient [0, STEP_WINDOW) and in the steady state [STEP_WINDOW, end], each window
+filtered on its own so the step does not leak into the steady state."""
 
 import numpy as np
 from scipy import signal
@@ -6,7 +13,13 @@ from scipy import signal
 # The step response is measured over [0, STEP_WINDOW); after it the error is the response
 # to the model mismatch and the disturbance (rms_error_late).
 STEP_WINDOW = 2.0
-HF_CUTOFF = 50.0
+# Chattering band: torque content above this [Hz] (5x the band-limited disturbance's 2 Hz).
+CHATTER_CUTOFF = 10.0
+# Order of the zero-phase Butterworth high-pass (applied forward and backward).
+CHATTER_ORDER = 4
+# Tracking: every axis within TRACK_TOL of the target over the last TRACK_WINDOW seconds.
+TRACK_TOL = 0.05
+TRACK_WINDOW = 1.0
 
 
 def rise_time(t, y, y0, y1, lo=0.1, hi=0.9):
@@ -18,11 +31,29 @@ def rise_time(t, y, y0, y1, lo=0.1, hi=0.9):
     return float(t[above_hi[0]] - t[above_lo[0]])
 
 
-def hf_rms(x, dt, cutoff=HF_CUTOFF, segment=1.0):
-    """RMS of the part of x above `cutoff` Hz, from Welch's power spectral density
-    (segments of `segment` s, half overlapping, each linearly detrended and Hann-windowed,
-    so a slow trend or a non-periodic end does not leak into the high band). x: one signal,
-    or one per column (an array of RMS values then)."""
+def highpass(x, dt, cutoff=CHATTER_CUTOFF):
+    """The part of x (samples along axis 0) above `cutoff` Hz: a Butterworth high-pass run
+    forward and backward (zero phase, so a switching pattern keeps its shape), the ends
+    padded by odd reflection so a smooth signal's ends add no step."""
+    sos = signal.butter(CHATTER_ORDER, cutoff, btype="highpass", fs=1.0 / dt, output="sos")
+    return signal.sosfiltfilt(sos, np.asarray(x, dtype=float), axis=0)
+
+
+def chattering(tau, dt, cutoff=CHATTER_CUTOFF):
+    """(RMS [N.m], total variation rate [N.m/s]) of tau's content above `cutoff`: the RMS
+    is over samples and axes (root of the axes' mean square), the total variation summed
+    over the axes and divided by the window's length."""
+    hp = highpass(tau, dt, cutoff)
+    rms = float(np.sqrt(np.mean(hp ** 2)))
+    tv = float(np.sum(np.abs(np.diff(hp, axis=0))) / (dt * (len(hp) - 1)))
+    return rms, tv
+
+
+def hf_rms(x, dt, cutoff=CHATTER_CUTOFF, segment=1.0):
+    """RMS of the part of x above `cutoff` Hz from Welch's power spectral density (segments
+    of `segment` s, half overlapping, linearly detrended, Hann-windowed): a second method
+    for the chattering RMS, by the spectrum instead of a filter. x: one signal, or one per
+    column (an array of RMS values then)."""
     x = np.asarray(x)
     nperseg = min(len(x), int(round(segment / dt)))
     f, pxx = signal.welch(x, fs=1.0 / dt, window="hann", nperseg=nperseg, detrend="linear",
@@ -32,10 +63,15 @@ def hf_rms(x, dt, cutoff=HF_CUTOFF, segment=1.0):
     return float(rms) if x.ndim == 1 else rms
 
 
-def compute(r, target, hf_from=1.0, settle_from=STEP_WINDOW):
+def tracked(t, q, target):
+    """Whether every axis stays within TRACK_TOL of the target over the last TRACK_WINDOW."""
+    last = t >= t[-1] - TRACK_WINDOW - 1e-12
+    return bool(np.all(np.abs(q[last] - target) < TRACK_TOL))
+
+
+def compute(r, target, settle_from=STEP_WINDOW):
     t, q, tau = r["time"], r["q"], r["tau"]
     dt = t[1] - t[0]
-    duration = t[-1] - t[0]
     q0 = q[0]
     e = q - target
     rise = [rise_time(t, q[:, i], q0[i], target[i]) for i in range(3)]
@@ -43,8 +79,9 @@ def compute(r, target, hf_from=1.0, settle_from=STEP_WINDOW):
     early = t < settle_from - 1e-12
     overshoot = [max(0.0, float(np.max((q[early, i] - target[i]) * np.sign(step[i])))) / abs(step[i]) * 100
                  for i in range(3)]
-    late = t >= settle_from - 1e-12
-    hf = t >= hf_from - 1e-12
+    late = ~early
+    rms_late, tv_late = chattering(tau[late], dt)
+    rms_step, tv_step = chattering(tau[early], dt)
     return {
         "rise_time_1": rise[0], "rise_time_2": rise[1], "rise_time_3": rise[2],
         "rise_time_mean": float(np.mean(rise)),
@@ -52,17 +89,28 @@ def compute(r, target, hf_from=1.0, settle_from=STEP_WINDOW):
         "rms_error": float(np.sqrt(np.mean(e ** 2))),
         "rms_error_late": float(np.sqrt(np.mean(e[late] ** 2))),
         "peak_torque": float(np.max(np.abs(tau))),
-        "chattering_tv": float(np.sum(np.abs(np.diff(tau, axis=0))) / duration),
-        "hf_torque_rms": float(np.sqrt(np.mean(hf_rms(tau[hf], dt) ** 2))),
+        "chattering_rms": rms_late,
+        "chattering_tv": tv_late,
+        "chattering_rms_step": rms_step,
+        "chattering_tv_step": tv_step,
+        "torque_tv": float(np.sum(np.abs(np.diff(tau[late], axis=0))) / (t[-1] - t[late][0])),
     }
 
 
+def window(late=True, stop=8.0):
+    return f"{STEP_WINDOW:g}-{stop:g} s" if late else f"0-{STEP_WINDOW:g} s"
+
+
+CHATTERING = ["chattering_rms", "chattering_tv", "chattering_rms_step", "chattering_tv_step"]
 COLUMNS = [
     ("rise_time_mean", "rise 10-90%, mean of axes [s]", "{:.3f}"),
-    ("overshoot_pct", f"overshoot of the step, 0-{STEP_WINDOW:g} s, worst axis [%]", "{:.2f}"),
+    ("overshoot_pct", f"overshoot of the step, {window(False)}, worst axis [%]", "{:.2f}"),
     ("rms_error", "RMS e 0-8 s [rad]", "{:.4f}"),
-    ("rms_error_late", f"RMS e {STEP_WINDOW:g}-8 s [rad]", "{:.2e}"),
+    ("rms_error_late", f"RMS e {window()} [rad]", "{:.2e}"),
     ("peak_torque", "peak abs(tau) [N.m]", "{:.3f}"),
-    ("chattering_tv", "chattering TV [N.m/s]", "{:.1f}"),
-    ("hf_torque_rms", f"tau RMS > {HF_CUTOFF:g} Hz, Welch [N.m]", "{:.2e}"),
+    ("chattering_rms", f"chattering: tau RMS > {CHATTER_CUTOFF:g} Hz, {window()} [N.m]", "{:.2e}"),
+    ("chattering_tv", f"chattering: TV of tau > {CHATTER_CUTOFF:g} Hz, {window()} [N.m/s]", "{:.3g}"),
+    ("chattering_rms_step", f"chattering: tau RMS > {CHATTER_CUTOFF:g} Hz, {window(False)} [N.m]", "{:.2e}"),
+    ("chattering_tv_step", f"chattering: TV of tau > {CHATTER_CUTOFF:g} Hz, {window(False)} [N.m/s]", "{:.3g}"),
+    ("torque_tv", f"TV of all of tau, {window()} [N.m/s]", "{:.3g}"),
 ]

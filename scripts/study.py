@@ -1,8 +1,9 @@
-"""The main job: the chattering comparison of SPEC section 5 (the paper's Figures 12 and
-13), orchestrated from outside through the FMUs.
+"""The main job: the chattering comparison of the paper's Figures 12 and 13 (docs: the
+study), orchestrated from outside through the FMUs.
 
-Every controller FMU runs against the plant FMU in both scenarios (nominal; +30%/-25%
-inertia with a 0.3 N.m disturbance), 8 s at 1 ms, on the Gauss-Seidel fmpy master. It
+Every controller FMU, and the ComputedTorque yardstick, runs against the plant FMU in
+three scenarios (nominal; +30%/-25% inertia with a 0.3 N.m disturbance, held as in the
+paper or band-limited to 2 Hz), 8 s at 1 ms, on the Gauss-Seidel fmpy master. It
 writes to results/: one CSV trace per run, metrics.csv and metrics.md, figures, and
 summary.md; and to target/fmu/: an SSP file, a container FMU and an OSP folder per
 controller, whose runs (fmpy.ssp, fmpy, libcosim and Ecos) are checked against the master."""
@@ -18,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import computed_torque  # noqa: E402
 import cosim  # noqa: E402
 import engine_study  # noqa: E402
 import metrics  # noqa: E402
@@ -27,9 +29,12 @@ import sweep  # noqa: E402
 import sweep_report  # noqa: E402
 
 RESULTS = cosim.ROOT / "results"
-# The step of SPEC section 5: the controllers' own step reference (start values).
+# The step of the study: the controllers' own step reference (start values).
 TARGET = np.array([summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
-COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple"}
+COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple",
+          computed_torque.NAME: "black"}
+LAWS = cosim.CONTROLLERS + [computed_torque.NAME]
+SCENARIOS = cosim.STUDY_SCENARIOS
 AXES = ["alpha", "beta", "gamma"]
 PHI_SWEEP = [0.01, 0.03, 0.1, 0.3, 0.5, 1.0, 3.0, 10.0, 30.0]
 K_SWEEP = [0.1, 0.3, 1.0, 3.0]
@@ -46,19 +51,25 @@ def write_trace(path, r):
         w.writerows(np.round(cosim.trace_table(r), 15).tolist())
 
 
+def closed_loop(c, pp):
+    if c == computed_torque.NAME:
+        return computed_torque.closed_loop(pp, TARGET, summary.start_values("SMC")["lambda[1]"])
+    return cosim.closed_loop(c, pp)
+
+
 def run_all():
     runs, table = {}, []
     (RESULTS / "traces").mkdir(parents=True, exist_ok=True)
-    total = len(cosim.CONTROLLERS) * len(cosim.SCENARIOS)
-    for i, (c, (s, pp)) in enumerate(((c, s) for c in cosim.CONTROLLERS for s in cosim.SCENARIOS.items()), 1):
+    total = len(LAWS) * len(SCENARIOS)
+    for i, (c, (s, pp)) in enumerate(((c, s) for c in LAWS for s in SCENARIOS.items()), 1):
         t0 = time.perf_counter()
-        r = cosim.closed_loop(c, pp)
+        r = closed_loop(c, pp)
         runs[c, s] = r
         m = metrics.compute(r, TARGET)
-        table.append({"controller": c, "scenario": s, **m})
+        table.append({"controller": c, "scenario": s, "chattering_compared": s in cosim.CHATTER_SCENARIOS, **m})
         write_trace(RESULTS / "traces" / f"{c}_{s}.csv", r)
-        say(f"  [{i}/{total}] {c:14s} {s:9s} {time.perf_counter() - t0:5.2f} s   rise {m['rise_time_mean']:.3f} s   "
-            f"RMS e 2-8 s {m['rms_error_late']:.2e} rad   chattering {m['chattering_tv']:8.1f} N.m/s")
+        say(f"  [{i}/{total}] {c:14s} {s:16s} {time.perf_counter() - t0:5.2f} s   rise {m['rise_time_mean']:.3f} s   "
+            f"RMS e 2-8 s {m['rms_error_late']:.2e} rad   chattering 2-8 s {m['chattering_rms']:.2e} N.m RMS")
     return runs, table
 
 
@@ -71,8 +82,11 @@ def write_metrics(table):
     lines = ["| controller | scenario | " + " | ".join(h for _, h, _ in metrics.COLUMNS) + " |",
              "|---|---|" + "---|" * len(metrics.COLUMNS)]
     for row in table:
-        cells = [fmt.format(row[k]) for k, _, fmt in metrics.COLUMNS]
+        cells = [fmt.format(row[k]) if row["chattering_compared"] or k not in metrics.CHATTERING else "-"
+                 for k, _, fmt in metrics.COLUMNS]
         lines.append(f"| {row['controller']} | {row['scenario']} | " + " | ".join(cells) + " |")
+    lines += ["", "- : chattering is not compared under the held disturbance, whose rejection needs a torque that "
+              "jumps every hold interval (see the summary's yardstick line); metrics.csv keeps the values."]
     md = "\n".join(lines) + "\n"
     (RESULTS / "metrics.md").write_text(md)
     return md
@@ -80,11 +94,11 @@ def write_metrics(table):
 
 def plot_per_axis(runs, key, unit, title, filename, lw, reference=None, ylim=None):
     """One panel per axis (rows) and scenario (columns), a line per controller."""
-    fig, ax = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
-    for j, s in enumerate(cosim.SCENARIOS):
+    fig, ax = plt.subplots(3, len(SCENARIOS), figsize=(16, 9), sharex=True)
+    for j, s in enumerate(SCENARIOS):
         for i in range(3):
             a = ax[i, j]
-            for c in cosim.CONTROLLERS:
+            for c in LAWS:
                 r = runs[c, s]
                 a.plot(r["time"], r[key][:, i], color=COLORS[c], lw=lw, label=c)
             if reference:
@@ -110,7 +124,7 @@ def plot_tracking(runs):
 def plot_torques(runs, scenario, window=(4.0, 4.1)):
     fig, ax = plt.subplots(3, 2, figsize=(13, 9), gridspec_kw={"width_ratios": [2, 1]})
     for i in range(3):
-        for c in cosim.CONTROLLERS:
+        for c in LAWS:
             r = runs[c, scenario]
             ax[i, 0].plot(r["time"], r["tau"][:, i], color=COLORS[c], lw=0.6, label=c)
             sel = (r["time"] >= window[0]) & (r["time"] <= window[1])
@@ -119,7 +133,7 @@ def plot_torques(runs, scenario, window=(4.0, 4.1)):
         ax[i, 1].set_title(f"zoom {window[0]}-{window[1]} s" if i == 0 else "")
     ax[2, 0].set_xlabel("time [s]")
     ax[2, 1].set_xlabel("time [s]")
-    ax[0, 0].legend(fontsize=8, ncol=4)
+    ax[0, 0].legend(fontsize=8, ncol=5)
     fig.suptitle(f"Control torques, {scenario}: chattering is the fast switching in the zoom")
     fig.tight_layout()
     fig.savefig(RESULTS / f"torque_{scenario}.png", dpi=100)
@@ -132,20 +146,22 @@ def plot_surface(runs):
 
 
 def plot_bars(table):
-    fig, ax = plt.subplots(1, 3, figsize=(14, 4.5))
-    x = np.arange(len(cosim.CONTROLLERS))
-    for k, (key, label, log) in enumerate([("chattering_tv", "chattering: torque TV [N.m/s]", True),
-                                           ("rms_error_late", "RMS error 2-8 s [rad]", True),
-                                           ("rise_time_mean", "rise time 10-90% [s]", False)]):
-        for j, s in enumerate(cosim.SCENARIOS):
-            vals = [next(r[key] for r in table if r["controller"] == c and r["scenario"] == s)
-                    for c in cosim.CONTROLLERS]
-            ax[k].bar(x + (j - 0.5) * 0.38, vals, 0.38, label=s)
-        ax[k].set_xticks(x, cosim.CONTROLLERS, rotation=15)
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
+    x = np.arange(len(LAWS))
+    for k, (key, label, log, scen) in enumerate([
+            ("chattering_rms", f"chattering: tau RMS > {metrics.CHATTER_CUTOFF:g} Hz, 2-8 s [N.m]", True,
+             cosim.CHATTER_SCENARIOS),
+            ("rms_error_late", "RMS error 2-8 s [rad]", True, list(SCENARIOS)),
+            ("rise_time_mean", "rise time 10-90% [s]", False, list(SCENARIOS))]):
+        width = 0.8 / len(scen)
+        for j, s in enumerate(scen):
+            vals = [next(r[key] for r in table if r["controller"] == c and r["scenario"] == s) for c in LAWS]
+            ax[k].bar(x + (j - (len(scen) - 1) / 2) * width, vals, width, label=s)
+        ax[k].set_xticks(x, LAWS, rotation=15)
+        ax[k].legend(fontsize=7)
         ax[k].set_title(label)
         if log:
             ax[k].set_yscale("log")
-    ax[0].legend()
     fig.tight_layout()
     fig.savefig(RESULTS / "comparison_bars.png", dpi=100)
     plt.close(fig)
@@ -154,15 +170,16 @@ def plot_bars(table):
 def phi_sweep():
     rows = []
     for phi in PHI_SWEEP:
-        for s, pp in cosim.SCENARIOS.items():
+        for s, pp in SCENARIOS.items():
             r = cosim.closed_loop("SaturationSMC", pp, {f"phi[{i}]": phi for i in (1, 2, 3)})
             m = metrics.compute(r, TARGET)
             rows.append({"phi": phi, "scenario": s, **m})
     say(f"  boundary-layer sweep: {len(rows)} runs")
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
-    for s in cosim.SCENARIOS:
+    for s in SCENARIOS:
         sel = [r for r in rows if r["scenario"] == s]
-        for k, (key, label) in enumerate([("chattering_tv", "chattering TV [N.m/s]"),
+        for k, (key, label) in enumerate([("chattering_rms", f"chattering: tau RMS > {metrics.CHATTER_CUTOFF:g} Hz, "
+                                                             "2-8 s [N.m]"),
                                           ("rms_error_late", "RMS error 2-8 s [rad]"),
                                           ("rise_time_mean", "rise time [s]")]):
             ax[k].plot([r["phi"] for r in sel], [r[key] for r in sel], "o-", label=s)
@@ -233,8 +250,8 @@ def main(argv):
     md_table = write_metrics(table)
     say("== figures")
     plot_tracking(runs)
-    plot_torques(runs, "nominal")
-    plot_torques(runs, "uncertain")
+    for s in SCENARIOS:
+        plot_torques(runs, s)
     plot_surface(runs)
     plot_bars(table)
     say("== boundary layer sweep")

@@ -8,6 +8,7 @@ import math
 import numpy as np
 from fmpy import read_model_description
 
+import computed_torque
 import cosim
 import metrics
 import readme
@@ -18,7 +19,7 @@ LATE = f"RMS e {metrics.STEP_WINDOW:g}-{cosim.STOP:g} s"
 SURFACE_TOL = 0.05
 # A law on the surface for at least this share of its rise rises as the surface does.
 ON_SURFACE = 0.75
-# The paper's claims (SPEC section 5), to set against what the FMUs show.
+# The paper's claims, to set against what the FMUs show.
 PAPER_RISE = {"FuzzySMC": 0.47, "PDParallelSMC": 0.55, "SaturationSMC": 3.14}
 
 
@@ -69,12 +70,16 @@ def header():
     q0 = [plant[f"q0[{i}]"] for i in (1, 2, 3)]
     target = [ctrl[f"step_target[{i}]"] for i in (1, 2, 3)]
     unc = cosim.SCENARIOS["uncertain"]
+    band = cosim.BAND_LIMITED["disturbance_bandwidth"]
     ia, ic = plant["Ia"], plant["Ic"]
     return (f"{cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms, a step from q0 = ({', '.join(f'{x:.4g}' for x in q0)}) rad "
             f"to ({', '.join(f'{x:.4g}' for x in target)}) rad at t = {ctrl['step_time']:g} s; scenarios: nominal "
             f"(Ia = {ia:g}, Ic = {ic:g} kg.m^2) and uncertain (Ia = {unc['Ia']:g} ({100 * (unc['Ia'] / ia - 1):+.0f}%), "
             f"Ic = {unc['Ic']:g} ({100 * (unc['Ic'] / ic - 1):+.0f}%), a disturbance of std "
-            f"{unc['disturbance_std']:g} N.m held {plant['disturbance_hold']:g} s); Gauss-Seidel fmpy master.")
+            f"{unc['disturbance_std']:g} N.m held {plant['disturbance_hold']:g} s, as in the paper) and uncertain_smooth "
+            f"(the same inertias, a disturbance of the same std band-limited to {band:g} Hz); Gauss-Seidel fmpy master. "
+            f"Chattering (torque content above {metrics.CHATTER_CUTOFF:g} Hz) is compared in "
+            f"{' and '.join(cosim.CHATTER_SCENARIOS)}, where the torque the task needs is smooth.")
 
 
 def rise_claims(runs, table, target, fuzzy_eq):
@@ -110,21 +115,22 @@ def rise_claims(runs, table, target, fuzzy_eq):
         lines.append(text)
     sat = start_values("SaturationSMC")
     if rise["SaturationSMC"] < 0.5 * PAPER_RISE["SaturationSMC"]:
-        lines.append(f"  The paper's 3.14 s for saturation does not appear with the FMUs' gains (K = {axes(sat, 'K')} N.m, "
-                     f"phi = {axes(sat, 'phi')} rad/s): measured {rise['SaturationSMC']:.3f} s.")
+        lines.append(f"  The paper's 3.14 s for saturation does not appear with the FMUs' default gains (K = "
+                     f"{axes(sat, 'K')} N.m, phi = {axes(sat, 'phi')} rad/s): measured {rise['SaturationSMC']:.3f} s; "
+                     "the gain sweep below lists the gains whose rise matches the paper's.")
     return lines
 
 
 def sweep_claims(sweep):
     lines = []
-    for s in cosim.SCENARIOS:
+    for s in cosim.CHATTER_SCENARIOS:
         rows = sorted((r for r in sweep if r["scenario"] == s), key=lambda r: r["phi"])
         lo, hi = rows[0], rows[-1]
         phis = [r["phi"] for r in rows]
         lines.append(
             f"  Boundary-layer sweep, {s} (`boundary_layer_sweep.png`), phi = {lo['phi']:g} to {hi['phi']:g} rad/s: "
-            f"chattering TV {monotone([r['chattering_tv'] for r in rows])} ({lo['chattering_tv']:.3g} to "
-            f"{hi['chattering_tv']:.3g} N.m/s), {LATE} {monotone([r['rms_error_late'] for r in rows])} "
+            f"chattering RMS {monotone([r['chattering_rms'] for r in rows])} ({lo['chattering_rms']:.3g} to "
+            f"{hi['chattering_rms']:.3g} N.m), {LATE} {monotone([r['rms_error_late'] for r in rows])} "
             f"({lo['rms_error_late']:.2e} to {hi['rms_error_late']:.2e} rad), rise time "
             f"{monotone([r['rise_time_mean'] for r in rows])} ({lo['rise_time_mean']:.3f} to {hi['rise_time_mean']:.3f} s; "
             f"slowest {max(r['rise_time_mean'] for r in rows):.3f} s at phi = "
@@ -147,7 +153,7 @@ def error_claims(table, sweep, ksweep):
     lines.append(f"  Switching-gain sweep of SMC, uncertain: {LATE} "
                  + ", ".join(f"{r['rms_error_late']:.2e} at K = {r['K']:g}" for r in ks)
                  + f" N.m (it {k_trend} with K; smallest at K = {min(ks, key=lambda r: r['rms_error_late'])['K']:g}); "
-                 "chattering TV " + ", ".join(f"{r['chattering_tv']:.0f}" for r in ks) + " N.m/s.")
+                 "torque TV " + ", ".join(f"{r['torque_tv']:.0f}" for r in ks) + " N.m/s.")
     unc = sorted((r for r in sweep if r["scenario"] == "uncertain"), key=lambda r: r["phi"])
     phi_trend = monotone([r["rms_error_late"] for r in unc])
     if best_unc == "SMC" and k_trend == "falls" and phi_trend == "rises":
@@ -170,15 +176,32 @@ def orchestration_table(orch):
     return lines
 
 
+def chattering_claims(table):
+    """Per scenario where chattering is compared: the laws' chattering and the yardstick's."""
+    C, Y = cosim.CONTROLLERS, computed_torque.NAME
+    lines = []
+    for s in cosim.CHATTER_SCENARIOS:
+        rms = {c: pick(table, c, s, "chattering_rms") for c in C + [Y]}
+        order = sorted(C, key=lambda c: -rms[c])
+        lines.append(f"- **Chattering, {s}** (tau RMS above {metrics.CHATTER_CUTOFF:g} Hz, 2-8 s). Paper: SMC chatters, "
+                     f"the attenuation methods less. Measured: " + ", ".join(f"{c} {rms[c]:.2e}" for c in order)
+                     + f" N.m. {'Agrees' if order[0] == 'SMC' else 'Disagrees'}. Yardstick {Y}: {rms[Y]:.2e} N.m, "
+                     f"{100 * rms[Y] / rms['SMC']:.2g}% of SMC's.")
+    held = {c: pick(table, c, "uncertain", "chattering_rms") for c in ("SMC", Y)}
+    tv = {c: pick(table, c, "uncertain", "torque_tv") for c in C + [Y]}
+    below = [c for c in C if tv[c] < tv[Y]]
+    lines.append(f"- Under the held disturbance (uncertain) the yardstick, which only cancels the disturbance, has a "
+                 f"torque RMS above {metrics.CHATTER_CUTOFF:g} Hz of {held[Y]:.2e} N.m ({100 * held[Y] / held['SMC']:.2g}% "
+                 f"of SMC's) and a torque TV of {tv[Y]:.3g} N.m/s"
+                 + (f", above that of {', '.join(below)} ({', '.join(f'{tv[c]:.3g}' for c in below)}): there the torque "
+                    "the task needs jumps every hold interval, so chattering is not compared in that scenario."
+                    if below else ": chattering is not compared in that scenario, whose needed torque jumps every hold "
+                    "interval."))
+    return lines
+
+
 def claims(runs, table, sweep, ksweep, fuzzy_eq, target):
-    C = cosim.CONTROLLERS
-    tv = {(c, s): pick(table, c, s, "chattering_tv") for c in C for s in cosim.SCENARIOS}
-    most = max(C, key=lambda c: tv[c, "nominal"])
-    smooth = sorted(C, key=lambda c: tv[c, "nominal"])
-    lines = [f"- **Chattering.** Paper: SMC chatters. Measured: {most} chatters most "
-             f"(torque total variation {tv[most, 'nominal']:.0f} N.m/s nominal, {tv[most, 'uncertain']:.0f} uncertain), "
-             f"then " + ", ".join(f"{c} {tv[c, 'nominal']:.1f}" for c in reversed(smooth[:-1])) +
-             f" N.m/s. {'Agrees' if most == 'SMC' else 'Disagrees'}."]
+    lines = chattering_claims(table)
     lines += rise_claims(runs, table, target, fuzzy_eq)
     lines += sweep_claims(sweep)
     lines += error_claims(table, sweep, ksweep)

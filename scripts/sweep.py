@@ -1,13 +1,17 @@
-"""The gain sweep on Dask: every law's attenuation gains on a grid (sweep_grid.py), each
-point against the same Monte-Carlo plants, one closed loop per run in the law's container
-FMU (sweep_worker.py), then the trade-off report (sweep_report.py).
+"""The gain sweep on Dask: every law's attenuation gains in rounds that refine its front
+(sweep_grid.py, sweep_front.py), each point against the same Monte-Carlo plants, one closed
+loop per run in the law's container FMU (sweep_worker.py); then robustness runs under the
+held disturbance, a finer scan of PDParallelSMC's failures, and the report
+(sweep_report.py).
 
 By default an in-process LocalCluster uses this machine's cores; --scheduler ADDRESS runs
 the same sweep on an existing cluster (the workers get the FMUs and the worker code from
-this client). Rows are appended to results/sweep/runs.csv as runs finish; rerunning the
+this client). Rows are appended to results/sweep/runs.csv as runs finish, and the file is
+rewritten in run order at the end (the same commit gives the same bytes); rerunning the
 same sweep resumes (finished runs, failed ones included, are not repeated). A run whose
-FMU fails is recorded with the reason; a run whose worker dies is rerun by Dask on another
-worker, and recorded as failed if that keeps happening."""
+FMU fails is recorded with the reason; a task whose worker dies is rerun by Dask on another
+worker, and if that keeps happening the sweep stops with an error: a lost worker is not a
+result. Wall times and worker addresses go to target/sweep/timings.csv."""
 
 import argparse
 import csv
@@ -21,16 +25,23 @@ import time
 import numpy as np
 
 import cosim
+import metrics
 import orchestrations
 import summary
+import sweep_front
 import sweep_grid
 
 OUT = cosim.ROOT / "results" / "sweep"
+TIMINGS = cosim.ROOT / "target" / "sweep" / "timings.csv"
 SCRIPTS = pathlib.Path(__file__).resolve().parent
 WORKER_CODE = ["metrics.py", "gains.py", "sweep_worker.py"]  # uploaded to the workers, in this order
-FIELDS = (["run_id", "law", "point", "default", "mc"] + sweep_grid.GAINS
-          + ["Ia", "Ic", "disturbance_std", "disturbance_seed", "status", "rise_time_mean", "overshoot_pct",
-             "rms_error", "rms_error_late", "peak_torque", "chattering_tv", "hf_torque_rms", "seconds", "worker"])
+METRICS = ["rise_time_mean", "overshoot_pct", "rms_error", "rms_error_late", "peak_torque"] + metrics.CHATTERING \
+    + ["torque_tv"]
+FIELDS = (["run_id", "scenario", "law", "point", "default", "mc"] + sweep_grid.GAINS
+          + ["Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth", "status"]
+          + METRICS)
+# PDParallelSMC's failures: Kb scanned on this many log-spaced values over SCAN_KB.
+SCAN_KB, SCAN_POINTS = (1.0, 10.0), 13
 
 
 def parse(argv):
@@ -38,14 +49,23 @@ def parse(argv):
     p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
     p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
     p.add_argument("--laws", nargs="+", default=cosim.CONTROLLERS, choices=cosim.CONTROLLERS)
-    p.add_argument("--scale", type=float, default=1.0, help="points per gain axis x this")
-    p.add_argument("--mc", type=int, default=16, help="Monte-Carlo plants per gain point")
+    p.add_argument("--mc", type=int, default=32, help="Monte-Carlo plants per gain point")
     p.add_argument("--seed", type=int, default=2016, help="seed of the Monte-Carlo draws")
     p.add_argument("--batch", type=int, default=4, help="runs per Dask task")
+    p.add_argument("--budget", type=int, default=sweep_grid.BUDGET, help="gain points per law over all rounds")
+    p.add_argument("--rounds", type=int, default=sweep_grid.MAX_ROUNDS, help="most rounds (round 0 included)")
+    p.add_argument("--timings", type=pathlib.Path, default=TIMINGS, help="where the wall times and workers go")
     p.add_argument("--out", type=pathlib.Path, default=OUT)
     p.add_argument("--fresh", action="store_true", help="discard the results of a different earlier sweep")
     p.add_argument("--no-report", action="store_true")
-    return p.parse_args(argv)
+    a = p.parse_args(argv)
+    if a.mc < 2:
+        p.error("--mc must be at least 2 (paired comparisons need plants)")
+    if min(a.batch, a.budget, a.rounds) < 1 or (a.workers is not None and a.workers < 1):
+        p.error("--batch, --budget, --rounds and --workers must be at least 1")
+    if a.out.exists() and not a.out.is_dir():
+        p.error(f"--out {a.out} is not a folder")
+    return a
 
 
 def defaults():
@@ -84,25 +104,35 @@ def read_rows(path):
 
 
 class Writer:
-    """Appends rows to runs.csv as they come, each run_id once."""
+    """Appends rows to runs.csv as they come, each run_id once, and their wall time and
+    worker to TIMINGS."""
 
-    def __init__(self, path, done):
+    def __init__(self, path, done, timings):
         self.done = set(done)
         new = not path.exists() or path.stat().st_size == 0
         self.f = open(path, "a", newline="")
         self.w = csv.DictWriter(self.f, fieldnames=FIELDS, extrasaction="ignore")
         if new:
             self.w.writeheader()
+        timings.parent.mkdir(parents=True, exist_ok=True)
+        new = not timings.exists()
+        self.t = open(timings, "a", newline="")
+        self.tw = csv.DictWriter(self.t, fieldnames=["run_id", "seconds", "worker"], extrasaction="ignore")
+        if new:
+            self.tw.writeheader()
 
     def write(self, rows):
         for r in rows:
             if r["run_id"] not in self.done:
                 self.done.add(r["run_id"])
                 self.w.writerow(r)
+                self.tw.writerow(r)
         self.f.flush()
+        self.t.flush()
 
     def close(self):
         self.f.close()
+        self.t.close()
 
 
 def client_for(args):
@@ -134,55 +164,171 @@ def submit(client, todo, batch, target):
     return futures
 
 
-def collect(futures, writer):
+def collect(futures, writer, errors):
     from distributed import as_completed
     for f in as_completed(list(futures)):
         try:
-            rows = f.result()
+            writer.write(f.result())
         except Exception as e:  # the task never finished: its workers died (KilledWorker) or similar
-            rows = [{**r, "status": f"failed: {type(e).__name__}: {e}"} for r in futures[f]]
-        writer.write(rows)
+            errors.append(f"{type(e).__name__}: {e}")
+
+
+class Runner:
+    """Runs lists of runs on Dask (started on first need), appending rows as they come."""
+
+    def __init__(self, args, done, say):
+        self.args, self.done, self.say = args, done, say
+        self.client = self.cluster = None
+        self.target = [summary.start_values(args.laws[0])[f"step_target[{i}]"] for i in (1, 2, 3)]
+        self.ran, self.seconds = 0, 0.0
+
+    def rows(self, runs):
+        """The typed rows of `runs`, running those not done yet."""
+        todo = [r for r in runs if r["run_id"] not in self.done]
+        if todo:
+            self._run(todo)
+        return [_typed(self.done[r["run_id"]]) for r in runs]
+
+    def _run(self, todo):
+        from distributed import progress
+        if self.client is None:
+            self.client, self.cluster = client_for(self.args)
+            ship(self.client, self.args.laws)
+        t0 = time.perf_counter()
+        writer = Writer(self.args.out / "runs.csv", self.done, self.args.timings)
+        errors = []
+        futures = submit(self.client, todo, self.args.batch, self.target)
+        collector = threading.Thread(target=collect, args=(futures, writer, errors))
+        collector.start()
+        progress(list(futures))
+        collector.join()
+        writer.close()
+        self.done.update(read_rows(self.args.out / "runs.csv"))
+        print(flush=True)
+        if errors:
+            raise RuntimeError(f"{len(errors)} sweep tasks were lost (not results; rerun to resume): {errors[0]}")
+        self.ran += len(todo)
+        self.seconds += time.perf_counter() - t0
+
+    def close(self):
+        self.say(f"  {self.ran} runs run now")
+        if self.client is not None:
+            workers = len(self.client.scheduler_info()["workers"])
+            self.say(f"  {self.ran} runs in {self.seconds:.1f} s: {self.ran / max(self.seconds, 1e-9):.1f} runs/s "
+                     f"on {workers} workers")
+            self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+
+
+def refine(runner, args, mc_plants, defaults, say):
+    """The rounds: per law its points, rows, and one record per round (points, runs, hypervolume)."""
+    laws = args.laws
+    pts = {law: sweep_grid.initial_points(law, defaults[law]) for law in laws}
+    new = {law: list(range(len(pts[law]))) for law in laws}
+    rows = {law: [] for law in laws}
+    ref, hv, active, rounds = {}, {}, set(laws), []
+    for rnd in range(args.rounds):
+        batch = [r for law in laws for i in new[law]
+                 for r in sweep_grid.runs_of(sweep_grid.SMOOTH, law, pts[law][i], i, mc_plants,
+                                             default=(rnd == 0 and i == len(pts[law]) - 1))]
+        if not batch:
+            break
+        say(f"  round {rnd}: {len(batch)} runs ({', '.join(f'{law} {len(new[law])}' for law in laws if new[law])} "
+            "gain points)")
+        got = runner.rows(batch)
+        for law in laws:
+            rows[law] += [r for r in got if r["law"] == law]
+        for law in laws:
+            if not new[law]:
+                continue
+            agg = sweep_front.points(rows[law])
+            fr = sweep_front.front(agg)
+            ref.setdefault(law, sweep_front.reference(agg))
+            h = sweep_front.hypervolume(fr, ref[law])
+            change = abs(h - hv[law]) / hv[law] if hv.get(law) else math.inf
+            rounds.append({"law": law, "round": rnd, "new_points": len(new[law]), "points": len(pts[law]),
+                           "runs": len(rows[law]), "front_points": len(fr), "hypervolume": h,
+                           "change": change if math.isfinite(change) else ""})
+            hv[law] = h
+            room = args.budget - len(pts[law])
+            add = sweep_front.refinements(fr, pts[law], room) if change >= sweep_grid.HV_TOLERANCE else []
+            if not add:
+                active.discard(law)
+            new[law] = list(range(len(pts[law]), len(pts[law]) + len(add)))
+            pts[law] += add
+    return rows, rounds
+
+
+def robustness(runner, laws, rows, mc_plants):
+    """Each law's default and knee point under the held disturbance, on the same plants."""
+    import sweep_report
+    runs = []
+    for law in laws:
+        agg = sweep_front.points(rows[law])
+        chosen = [p for p in agg if p["default"]] + [sweep_report.knee(sweep_front.front(agg))]
+        for p in chosen:
+            if p is not None:
+                gains = {g: p[g] for g in sweep_grid.GAINS if g in p}
+                runs += sweep_grid.runs_of(sweep_grid.HELD, law, gains, p["point"], mc_plants, p["default"])
+    return runner.rows(list({r["run_id"]: r for r in runs}.values()))
+
+
+def boundary_scan(runner, laws, defaults, mc_plants):
+    """PDParallelSMC at its default Ka with Kb log-spaced over SCAN_KB, on the same plants."""
+    law = "PDParallelSMC"
+    if law not in laws:
+        return []
+    ka = defaults[law]["Ka[1]"]
+    runs = []
+    for i, kb in enumerate(np.geomspace(*SCAN_KB, SCAN_POINTS)):
+        runs += [{**r, "run_id": "scan/" + r["run_id"]} for r in
+                 sweep_grid.runs_of(sweep_grid.SMOOTH, law, {"Ka": float(ka), "Kb": float(kb)}, i, mc_plants)]
+    return runner.rows(runs)
 
 
 def run(args, say=print):
-    cfg = sweep_grid.config(args.laws, args.scale, args.mc, args.seed)
+    cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds)
     done = prepare(args.out, cfg, args.fresh)
     plant = summary.start_values("SphericalMotor")
-    all_runs = sweep_grid.runs(args.laws, args.scale, args.mc, args.seed, defaults(), plant)
-    todo = [r for r in all_runs if r["run_id"] not in done]
-    say(f"  sweep {cfg['id']}: {len(all_runs)} runs, {len(done)} done before, {len(todo)} to run")
-    if todo:
-        from distributed import progress
-        client, cluster = client_for(args)
-        try:
-            ship(client, args.laws)
-            t0 = time.perf_counter()
-            target = [summary.start_values(args.laws[0])[f"step_target[{i}]"] for i in (1, 2, 3)]
-            futures = submit(client, todo, args.batch, target)
-            writer = Writer(args.out / "runs.csv", done)
-            collector = threading.Thread(target=collect, args=(futures, writer))
-            collector.start()
-            progress(list(futures))
-            collector.join()
-            writer.close()
-            wall = time.perf_counter() - t0
-            say(f"\n  {len(todo)} runs in {wall:.1f} s: {len(todo) / wall:.1f} runs/s on "
-                f"{len(client.scheduler_info()['workers'])} workers")
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    rows = read_rows(args.out / "runs.csv")
-    missing = [r["run_id"] for r in all_runs if r["run_id"] not in rows]
-    if missing:
-        raise RuntimeError(f"{len(missing)} runs are missing from {args.out / 'runs.csv'}: {missing[:5]}")
-    return [_typed(rows[r["run_id"]]) for r in all_runs]
+    mc_plants = sweep_grid.plants(args.mc, args.seed, plant)
+    say(f"  sweep {cfg['id']}: {len(done)} runs done before; per law at most {args.budget} gain points x "
+        f"{args.mc} plants")
+    runner = Runner(args, done, say)
+    try:
+        rows, rounds = refine(runner, args, mc_plants, defaults(), say)
+        held = robustness(runner, args.laws, rows, mc_plants)
+        scan = boundary_scan(runner, args.laws, defaults(), mc_plants)
+    finally:
+        runner.close()
+    order = [r["run_id"] for law in args.laws for r in rows[law]] + [r["run_id"] for r in held + scan]
+    rewrite(args.out / "runs.csv", order)
+    write_rounds(args.out / "rounds.csv", rounds)
+    return {"rows": [r for law in args.laws for r in rows[law]], "held": held, "scan": scan, "rounds": rounds,
+            "mc": args.mc, "budget": args.budget}
+
+
+def rewrite(path, order):
+    """runs.csv with exactly the sweep's runs, in run order: the same bytes on every rerun."""
+    raw = read_rows(path)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(raw[i] for i in order)
+
+
+def write_rounds(path, rounds):
+    keys = ["law", "round", "new_points", "points", "runs", "front_points", "hypervolume", "change"]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rounds)
 
 
 def _typed(row):
     out = {}
     for k, v in row.items():
-        if k in ("run_id", "law", "status", "worker"):
+        if k in ("run_id", "scenario", "law", "status"):
             out[k] = v
         elif k == "default":
             out[k] = v == "True"
@@ -193,12 +339,12 @@ def _typed(row):
 
 def main(argv):
     args = parse(argv)
-    rows = run(args)
+    result = run(args)
     if not args.no_report:
         import sweep_report
-        sweep_report.write(rows, args.out)
-    ok = np.mean([r["status"] == "ok" for r in rows])
-    print(f"  {len(rows)} runs in {args.out / 'runs.csv'}; {100 * ok:.1f}% tracked the step")
+        sweep_report.write(result, args.out)
+    ok = np.mean([r["status"] == "ok" for r in result["rows"]])
+    print(f"  {len(result['rows'])} runs in {args.out / 'runs.csv'}; {100 * ok:.1f}% tracked the step")
 
 
 if __name__ == "__main__":

@@ -179,7 +179,7 @@ def report(rows, scale, thr, reps, default_runs):
               + (f", {per_run_1 / bench['SMC']:.1f}x cargo bench's C-ABI closed loop of SMC ({1e3 * bench['SMC']:.1f} ms)"
                  if "SMC" in bench else "")
               + ".",
-              f"- The default sweep ({default_runs} runs) at the 1-worker rate takes {default_runs / r1 / 60:.1f} min "
+              f"- The default sweep's fronts (at most {default_runs} runs) at the 1-worker rate takes {default_runs / r1 / 60:.1f} min "
               f"per core; a 100x larger one {100 * default_runs / r1 / 3600:.1f} h per core "
               f"({100 * default_runs / r2 / 3600:.1f} h on this machine's 2 workers)."]
     return lines
@@ -193,8 +193,7 @@ def main():
     reps = [(w, throughput(w)) for _ in range(2) for w in (1, 2)]
     thr = {w: max((t for v, t in reps if v == w), key=lambda t: t[0] / t[1]) for w in (1, 2)}
     cfg = sweep.parse([])
-    default_runs = len(sweep.sweep_grid.runs(cfg.laws, cfg.scale, cfg.mc, cfg.seed, sweep.defaults(),
-                                             sweep.summary.start_values("SphericalMotor")))
+    default_runs = len(cfg.laws) * cfg.budget * cfg.mc  # the fronts' budget, at most
     lines = report(rows, scale, thr, reps, default_runs)
     text = "\n".join(lines) + "\n"
     (cosim.ROOT / "results" / "sweep_bench.md").write_text("# Sweep benchmark\n\n" + text)

@@ -1,11 +1,13 @@
-"""What the gain sweep runs: per law a grid of its attenuation gains, each point against the
-same Monte-Carlo plants (common random numbers: every law meets the same plants).
+"""What the gain sweep runs: per law its attenuation gains, each gain point against the
+same Monte-Carlo plants (common random numbers: every law meets the same plants), in
+rounds that refine each law's front where it lies.
 
-Grids are log-spaced: every gain spans decades. Each reaches from the chattering end (a
-large switching gain, a thin boundary layer) to the sluggish end (a switching gain below
-the disturbance, a thick layer, a weak linear or fuzzy term), so each law's trade-off front
-is bounded on both sides; the report shows both ends per law. The default gains of each
-FMU are one more point of its grid."""
+Round 0 is a coarse log-spaced grid of each law's gains (each gain spans decades, from a
+large switching gain or thin layer to a weak one) plus the FMU's default gains. Each next
+round adds, per law, the log-space midpoints between neighbouring points of its current
+front, until the front's hypervolume (log error x log chattering) changes by less than
+HV_TOLERANCE or the law has spent its budget: every law has the same budget of gain points,
+so the same number of closed-loop runs at most."""
 
 import hashlib
 import json
@@ -15,34 +17,43 @@ import numpy as np
 import cosim
 from gains import GAINS, variables
 
-# law -> {gain: (low, high, points)}; every gain is set on all three axes.
+# law -> {gain: (low, high, points)} of round 0; every gain is set on all three axes.
 GRIDS = {
-    "SMC": {"K": (0.03, 10.0, 12)},
-    "SaturationSMC": {"K": (0.1, 10.0, 6), "phi": (0.01, 30.0, 7)},
-    "PDParallelSMC": {"Ka": (0.01, 3.0, 6), "Kb": (0.01, 10.0, 7)},
-    # Ge (the fuzzy input gain on e) matters: at the default gains, uncertain plant, Ge 0.1 to
-    # 10 moves the RMS error 2-8 s from 1.3e-2 to 2.4e-3 rad (chattering TV 60 to 90 N.m/s).
-    "FuzzySMC": {"Ka": (0.01, 3.0, 5), "Kf": (0.05, 10.0, 6), "Ge": (0.3, 10.0, 4)},
+    "SMC": {"K": (0.03, 10.0, 8)},
+    "SaturationSMC": {"K": (0.1, 10.0, 4), "phi": (0.01, 30.0, 5)},
+    "PDParallelSMC": {"Ka": (0.01, 3.0, 4), "Kb": (0.01, 10.0, 5)},
+    "FuzzySMC": {"Ka": (0.01, 3.0, 3), "Kf": (0.05, 10.0, 3), "Ge": (0.3, 10.0, 3)},
 }
+# Gain points per law over all rounds (round 0 included), the same for every law.
+BUDGET = 48
+MAX_ROUNDS = 8
+HV_TOLERANCE = 0.01
 
 # Monte-Carlo plants: Ia, Ic each within +-30% of nominal, disturbance std in [0, 0.3] N.m,
-# a disturbance seed each.
+# a disturbance seed each. The fronts use the band-limited disturbance (chattering is
+# compared where the needed torque is smooth); the held one is for the robustness runs.
 SPREAD, DIST_MAX = 0.3, 0.3
+SMOOTH, HELD = "smooth", "held"
+KIND = {SMOOTH: cosim.BAND_LIMITED, HELD: {"disturbance_kind": 0, "disturbance_bandwidth": 2.0}}
 
 
-def axis(low, high, points, scale=1.0):
-    return [float(x) for x in np.geomspace(low, high, max(2, round(points * scale)))]
+def axis(low, high, points):
+    return [float(x) for x in np.geomspace(low, high, points)]
 
 
-def gain_points(law, scale=1.0, defaults=None):
-    """[{gain: value}] for `law`: the grid (outer product) and, last, the FMU's defaults."""
+def initial_points(law, defaults):
+    """[{gain: value}] of round 0: the grid (outer product) and, last, the FMU's defaults."""
     names = list(GRIDS[law])
-    axes = [axis(*GRIDS[law][n], scale=scale) for n in names]
-    mesh = np.meshgrid(*axes, indexing="ij")
+    mesh = np.meshgrid(*[axis(*GRIDS[law][n]) for n in names], indexing="ij")
     points = [{n: float(m.flat[i]) for n, m in zip(names, mesh)} for i in range(mesh[0].size)]
-    if defaults is not None:
-        points.append({n: defaults[variables(n)[0]] for n in names})
+    points.append({n: defaults[variables(n)[0]] for n in names})
     return points
+
+
+def midpoint(a, b):
+    """The log-space midpoint of two gain points (rounded to 12 digits, so a rerun and a
+    resumed sweep name the same point)."""
+    return {g: float(f"{np.sqrt(a[g] * b[g]):.12g}") for g in a}
 
 
 def plants(count, seed, nominal):
@@ -59,18 +70,12 @@ def plants(count, seed, nominal):
     return out
 
 
-def runs(laws, scale, mc, seed, defaults, nominal_plant):
-    """Every run of the sweep: dicts with run_id, law, point, gains, mc and the plant."""
-    mc_plants = plants(mc, seed, nominal_plant)
-    out = []
-    for law in laws:
-        points = gain_points(law, scale, defaults[law])
-        for p, gains in enumerate(points):
-            for m, plant in enumerate(mc_plants):
-                out.append({"run_id": f"{law}/{p}/{m}", "law": law, "point": p,
-                            "default": p == len(points) - 1, "mc": m,
-                            **{g: gains.get(g, float("nan")) for g in GAINS}, **plant})
-    return out
+def runs_of(scenario, law, point, index, mc_plants, default=False):
+    """The runs of one gain point: one per Monte-Carlo plant."""
+    return [{"run_id": f"{scenario}/{law}/{index}/{m}", "scenario": scenario, "law": law, "point": index,
+             "default": default, "mc": m, **{g: point.get(g, float("nan")) for g in GAINS}, **plant,
+             **KIND[scenario]}
+            for m, plant in enumerate(mc_plants)]
 
 
 def fmu_digest(laws):
@@ -81,10 +86,10 @@ def fmu_digest(laws):
     return h.hexdigest()[:16]
 
 
-def config(laws, scale, mc, seed):
+def config(laws, mc, seed, budget=BUDGET, rounds=MAX_ROUNDS):
     """What identifies a sweep's runs: a resumed sweep must have the same."""
-    c = {"laws": laws, "scale": scale, "mc": mc, "seed": seed, "grids": {k: GRIDS[k] for k in laws},
-         "fmus": fmu_digest(laws),
-         "spread": SPREAD, "dist_max": DIST_MAX, "stop": cosim.STOP, "step": cosim.STEP}
+    c = {"laws": laws, "mc": mc, "seed": seed, "grids": {k: GRIDS[k] for k in laws}, "budget": budget,
+         "max_rounds": rounds, "hv_tolerance": HV_TOLERANCE, "fmus": fmu_digest(laws),
+         "spread": SPREAD, "dist_max": DIST_MAX, "kinds": KIND, "stop": cosim.STOP, "step": cosim.STEP}
     c["id"] = hashlib.sha256(json.dumps(c, sort_keys=True).encode()).hexdigest()[:16]
     return c

@@ -27,8 +27,7 @@ import metrics
 PLUGIN = "smc-fmu-loops"
 OUTPUTS = [f"plant.q[{i}]" for i in (1, 2, 3)] + [f"controller.tau[{i}]" for i in (1, 2, 3)]
 WARNING = 1  # fmi2OK = 0, fmi2Warning = 1; Discard, Error, Fatal end the run
-# A run counts as tracking the step if every axis ends within this of the target [rad].
-TRACKED = 0.05
+PLANT_PARAMETERS = ("Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth")
 
 
 class LoopFMUs(WorkerPlugin):
@@ -140,15 +139,16 @@ class Loop:
 _loops = {}
 
 
-def loop(law):
-    """The worker's loaded container FMU of `law` (loaded on first use)."""
+def loop(law, dirs=None):
+    """The worker's loaded container FMU of `law` (loaded on first use), from the worker
+    plugin's folders or from `dirs` {law: unzipped container} outside Dask."""
     if law not in _loops:
-        _loops[law] = Loop(get_worker().plugins[PLUGIN].dirs[law])
+        _loops[law] = Loop((dirs or get_worker().plugins[PLUGIN].dirs)[law])
     return _loops[law]
 
 
 def start_values(run):
-    v = {f"plant.{k}": run[k] for k in ("Ia", "Ic", "disturbance_std", "disturbance_seed")}
+    v = {f"plant.{k}": run[k] for k in PLANT_PARAMETERS}
     for g in gains.GAINS:
         if not math.isnan(run[g]):
             v.update({f"controller.{name}": run[g] for name in gains.variables(g)})
@@ -158,23 +158,23 @@ def start_values(run):
 def evaluate(trace, step, target):
     t = np.arange(len(trace)) * step
     m = metrics.compute({"time": t, "q": trace[:, :3], "tau": trace[:, 3:]}, target)
-    tracked = bool(np.all(np.abs(trace[-1, :3] - target) < TRACKED))
-    return m, tracked
+    return m, metrics.tracked(t, trace[:, :3], target)
 
 
-def run_one(run, stop, step, target):
-    """The task: one run of the sweep -> its row (the run's fields, status, metrics)."""
+def run_one(run, stop, step, target, dirs=None):
+    """The task: one run of the sweep -> its row (the run's fields, status, metrics; the
+    wall time and the worker in `seconds` and `worker`, which the tables leave out)."""
     t0 = time.perf_counter()
     row = dict(run)
     try:
-        trace = loop(run["law"]).run(start_values(run), stop, step)
+        trace = loop(run["law"], dirs).run(start_values(run), stop, step)
         m, tracked = evaluate(trace, step, np.asarray(target))
         row.update(m)
         row["status"] = "ok" if tracked else "not tracked"
     except Exception as e:  # an FMU error or Discard: recorded with its reason
         row["status"] = f"failed: {e}"
     row["seconds"] = time.perf_counter() - t0
-    row["worker"] = get_worker().address
+    row["worker"] = get_worker().address if dirs is None else "local"
     return row
 
 

@@ -1,5 +1,6 @@
-//! The plant's external disturbance (SPEC section 2): piecewise constant Gaussian noise,
-//! reproducible from a seed with splitmix64 and independent of the communication step.
+//! The plant's external disturbance (docs/spec.md, the plant): either the paper's piecewise
+//! constant Gaussian noise (held), or a band-limited multisine (smooth, analytic in time),
+//! both reproducible from a seed with splitmix64 and independent of the communication step.
 
 use nalgebra::Vector3;
 
@@ -32,17 +33,68 @@ pub fn normal(seed: u64, k: u64, axis: u64) -> f64 {
 /// computed as k T are in order.
 pub const MAX_INTERVALS: f64 = (1u64 << 40) as f64;
 
+/// Sines per axis of the band-limited disturbance.
+pub const COMPONENTS: usize = 8;
+
+/// The lowest frequency of a component, as a fraction of the bandwidth: the components'
+/// frequencies are drawn uniformly in [LOWEST, 1) times the bandwidth.
+pub const LOWEST: f64 = 0.1;
+
+/// Added to the seed for the multisine's draws, so that its stream is not the held
+/// disturbance's.
+const BAND_STREAM: u64 = 0x5DEE_CE66_D1CE_4E5B;
+
+/// Which disturbance the plant applies (parameter `disturbance_kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// 0: piecewise constant on hold intervals (the paper's).
+    Held,
+    /// 1: a sum of sines below the bandwidth.
+    BandLimited,
+}
+
+impl Kind {
+    pub fn from_int(k: i32) -> Kind {
+        if k == 1 {
+            Kind::BandLimited
+        } else {
+            Kind::Held
+        }
+    }
+}
+
 /// The disturbance process of one plant instance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disturbance {
     pub std: f64,
     pub hold: f64,
     pub seed: u64,
+    pub kind: Kind,
+    /// Upper frequency limit of the band-limited kind [Hz].
+    pub bandwidth: f64,
 }
 
 impl Disturbance {
     pub fn is_off(&self) -> bool {
         self.std == 0.0
+    }
+
+    /// Whether the disturbance is on and piecewise constant (hold boundaries matter).
+    pub fn is_held(&self) -> bool {
+        !self.is_off() && self.kind == Kind::Held
+    }
+
+    /// The band-limited disturbance, when that is the one on.
+    pub fn wave(&self) -> Option<Multisine> {
+        (!self.is_off() && self.kind == Kind::BandLimited).then(|| Multisine::new(self))
+    }
+
+    /// The torque at time `t` (for the held kind, of the interval containing `t`).
+    pub fn at(&self, t: f64) -> Vector3<f64> {
+        match self.wave() {
+            Some(w) => w.at(t),
+            None => self.value(self.interval(t)),
+        }
     }
 
     /// Index k of the hold interval [kT, (k+1)T) that contains `t`. Times within a relative
@@ -61,7 +113,7 @@ impl Disturbance {
     /// Why hold intervals cannot be told apart up to time `t`, if they cannot.
     pub fn unresolved(&self, t: f64) -> Option<String> {
         let x = t.abs() / self.hold;
-        (!self.is_off() && (x.is_nan() || x >= MAX_INTERVALS)).then(|| {
+        (self.is_held() && (x.is_nan() || x >= MAX_INTERVALS)).then(|| {
             format!(
                 "t / disturbance_hold = {t} / {} = {x:e} exceeds 2^40 = {MAX_INTERVALS:e}: the hold boundaries are no longer resolved in double precision (use a longer disturbance_hold, an earlier start time, or disturbance_std = 0)",
                 self.hold
@@ -84,6 +136,89 @@ impl Disturbance {
             self.std * normal(self.seed, k, 1),
             self.std * normal(self.seed, k, 2),
         )
+    }
+}
+
+/// tau_dist[i](t) = std sqrt(2 / M) sum_j sin(w_ij t + p_ij), M = COMPONENTS: each axis'
+/// RMS is `std` (the components' frequencies differ), and it has no power at or above the
+/// bandwidth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Multisine {
+    amplitude: f64,
+    /// Angular frequencies [rad/s] and phases, per axis and component.
+    w: [[f64; COMPONENTS]; 3],
+    phase: [[f64; COMPONENTS]; 3],
+}
+
+impl Multisine {
+    fn new(d: &Disturbance) -> Multisine {
+        let seed = d.seed.wrapping_add(BAND_STREAM);
+        let mut w = [[0.0; COMPONENTS]; 3];
+        let mut phase = [[0.0; COMPONENTS]; 3];
+        for axis in 0..3 {
+            for j in 0..COMPONENTS {
+                let m = 2 * (axis * COMPONENTS + j) as u64;
+                let f = d.bandwidth * (LOWEST + (1.0 - LOWEST) * uniform(seed, m));
+                w[axis][j] = 2.0 * std::f64::consts::PI * f;
+                phase[axis][j] = 2.0 * std::f64::consts::PI * uniform(seed, m + 1);
+            }
+        }
+        Multisine {
+            amplitude: d.std * (2.0 / COMPONENTS as f64).sqrt(),
+            w,
+            phase,
+        }
+    }
+
+    pub fn at(&self, t: f64) -> Vector3<f64> {
+        Vector3::from_fn(|axis, _| {
+            let sum: f64 = (0..COMPONENTS)
+                .map(|j| (self.w[axis][j] * t + self.phase[axis][j]).sin())
+                .sum();
+            self.amplitude * sum
+        })
+    }
+
+    /// The components at `t`, advanced by `dt` per `Phasors::advance`: one sin_cos per
+    /// component per communication step instead of one per substep.
+    pub fn phasors(&self, t: f64, dt: f64) -> Phasors {
+        let mut p = Phasors {
+            amplitude: self.amplitude,
+            now: [[(0.0, 0.0); COMPONENTS]; 3],
+            turn: [[(0.0, 0.0); COMPONENTS]; 3],
+        };
+        for axis in 0..3 {
+            for j in 0..COMPONENTS {
+                p.now[axis][j] = (self.w[axis][j] * t + self.phase[axis][j]).sin_cos();
+                p.turn[axis][j] = (self.w[axis][j] * dt).sin_cos();
+            }
+        }
+        p
+    }
+}
+
+/// The multisine's components as (sin, cos) pairs at a time that `advance` moves on.
+#[derive(Clone, Copy, Debug)]
+pub struct Phasors {
+    amplitude: f64,
+    now: [[(f64, f64); COMPONENTS]; 3],
+    turn: [[(f64, f64); COMPONENTS]; 3],
+}
+
+impl Phasors {
+    pub fn value(&self) -> Vector3<f64> {
+        Vector3::from_fn(|axis, _| {
+            self.amplitude * self.now[axis].iter().map(|&(s, _)| s).sum::<f64>()
+        })
+    }
+
+    /// To the next time: sin(x + d) = s cd + c sd, cos(x + d) = c cd - s sd.
+    pub fn advance(&mut self) {
+        for (now, turn) in self.now.iter_mut().zip(&self.turn) {
+            for ((s, c), &(sd, cd)) in now.iter_mut().zip(turn) {
+                (*s, *c) = (*s * cd + *c * sd, *c * cd - *s * sd);
+            }
+        }
     }
 }
 
@@ -123,6 +258,8 @@ mod tests {
             std: 0.3,
             hold: 0.01,
             seed: 1,
+            kind: Kind::Held,
+            bandwidth: 2.0,
         };
         assert_eq!(d.interval(0.0), 0);
         assert_eq!(d.interval(0.3), 30);
@@ -131,5 +268,46 @@ mod tests {
         assert_eq!(d.interval(0.009999), 0);
         assert_eq!(d.value(3), d.value(3));
         assert_ne!(d.value(3), d.value(4));
+    }
+
+    fn band(bandwidth: f64) -> Disturbance {
+        Disturbance {
+            std: 0.3,
+            hold: 0.01,
+            seed: 2016,
+            kind: Kind::BandLimited,
+            bandwidth,
+        }
+    }
+
+    #[test]
+    fn the_multisine_has_the_std_and_no_component_at_or_above_the_bandwidth() {
+        let d = band(2.0);
+        let w = d.wave().unwrap();
+        let top = w.w.iter().flatten().fold(0.0f64, |a, &x| a.max(x));
+        let low = w.w.iter().flatten().fold(f64::MAX, |a, &x| a.min(x));
+        assert!(top < 2.0 * std::f64::consts::PI * 2.0 && low >= 0.2 * std::f64::consts::PI * 2.0);
+        // RMS over a long record is std (the sines are of different frequencies).
+        let n = 200_000;
+        let sq: Vector3<f64> = (0..n)
+            .map(|k| w.at(k as f64 * 5e-3).map(|x| x * x))
+            .sum::<Vector3<f64>>()
+            / n as f64;
+        for x in sq.iter() {
+            assert!((x.sqrt() - 0.3).abs() < 0.03, "rms {}", x.sqrt());
+        }
+        assert_eq!(d.at(1.234), w.at(1.234));
+        assert!(!band(2.0).is_held() && Disturbance { kind: Kind::Held, ..d }.is_held());
+    }
+
+    #[test]
+    fn phasors_follow_the_closed_form() {
+        let w = band(5.0).wave().unwrap();
+        let mut p = w.phasors(0.37, 1e-4);
+        for k in 0..1000 {
+            let exact = w.at(0.37 + k as f64 * 1e-4);
+            assert!((p.value() - exact).norm() < 1e-12, "substep {k}");
+            p.advance();
+        }
     }
 }

@@ -6,7 +6,7 @@ mod substep;
 
 pub use substep::{rk4, SubstepError};
 
-use crate::disturbance::Disturbance;
+use crate::disturbance::{Disturbance, Kind};
 use crate::dynamics::{self, Inertia};
 use crate::model::{EventUpdate, Model, ModelInfo, StepResult, Vars};
 use crate::tables::spherical_motor as v;
@@ -55,6 +55,8 @@ fn disturbance(vars: &Vars) -> Disturbance {
         std: vars.get(v::DISTURBANCE_STD),
         hold: vars.get(v::DISTURBANCE_HOLD),
         seed: vars.int(v::DISTURBANCE_SEED) as u64,
+        kind: Kind::from_int(vars.int(v::DISTURBANCE_KIND)),
+        bandwidth: vars.get(v::DISTURBANCE_BANDWIDTH),
     }
 }
 
@@ -90,9 +92,10 @@ impl Model for SphericalMotor {
             "Euler-Lagrange on T = 1/2 Ia (beta'^2 + alpha'^2 sin^2 beta) + 1/2 Ic (gamma' + alpha' cos beta)^2 gives H(q) q'' + B(q) [a'b', a'g', b'g'] + C(q) [a'^2, b'^2, g'^2] = tau + tau_dist, with s = sin beta, c = cos beta, H = [[Ia s^2 + Ic c^2, 0, Ic c], [0, Ia, 0], [Ic c, 0, Ic]], B = [[2 (Ia - Ic) s c, 0, -Ic s], [0, Ic s, 0], [-Ic s, 0, 0]], C = [[0, 0, 0], [(Ic - Ia) s c, 0, 0], [0, 0, 0]].",
             "det H = Ia^2 Ic sin^2 beta: where |sin beta| < 1e-6 the Euler angles are singular and fmi2DoStep returns fmi2Discard; fmi2GetRealStatus(fmi2LastSuccessfulTime) then gives the time of the last good substep, whose state the outputs show.",
             "Each communication step is integrated with classic RK4 in the fewest equal substeps no longer than max_substep, the torque tau held (zero-order hold). Any step size works; a step that would need more than 1e7 substeps is refused with fmi2Error.",
-            "The disturbance is piecewise constant on [kT, (k+1)T), T = disturbance_hold: tau_dist[i] = disturbance_std n(k, i), with n the Box-Muller normal from splitmix64 outputs 2j and 2j+1, j = 3k + i - 1, seeded with disturbance_seed. Substeps never straddle a boundary, so the result does not depend on the communication step.",
+            "disturbance_kind = 0 (held, the default): the disturbance is piecewise constant on [kT, (k+1)T), T = disturbance_hold: tau_dist[i] = disturbance_std n(k, i), with n the Box-Muller normal from splitmix64 outputs 2j and 2j+1, j = 3k + i - 1, seeded with disturbance_seed. Substeps never straddle a boundary, so the result does not depend on the communication step.",
+            "disturbance_kind = 1 (band-limited): tau_dist[i](t) = disturbance_std sqrt(2/8) sum_j sin(2 pi f_ij t + p_ij), 8 sines per axis with frequencies f_ij uniform in [0.1, 1) disturbance_bandwidth and phases p_ij uniform in [0, 2 pi), drawn from splitmix64 seeded with disturbance_seed + 0x5DEECE66D1CE4E5B (outputs 2m and 2m+1, m = 8 (i - 1) + j - 1); each axis' RMS is disturbance_std and it has no power at or above the bandwidth. The RK4 substeps sample it at their midpoints; Model Exchange evaluates it at the solver's times, with no events.",
             "Outputs: q and dq, the rotation matrix R, the shaft direction R e_z, the disturbance applied now, and the kinetic energy T; the accelerations ddq are a local variable.",
-            "Model Exchange: the states are (q, dq) with derivatives (dq, ddq); each hold boundary k T is a time event at which the disturbance of interval k is drawn; the event indicator |sin beta| - 2e-6 marks the singularity, where the event update sets terminateSimulation.",
+            "Model Exchange: the states are (q, dq) with derivatives (dq, ddq); with the held disturbance each hold boundary k T is a time event at which the disturbance of interval k is drawn; the event indicator |sin beta| - 2e-6 marks the singularity, where the event update sets terminateSimulation.",
         ]
     }
 
@@ -104,7 +107,14 @@ impl Model for SphericalMotor {
     }
 
     fn checks(vr: usize) -> bool {
-        [v::IA, v::IC, v::DISTURBANCE_HOLD, v::MAX_SUBSTEP].contains(&vr)
+        [
+            v::IA,
+            v::IC,
+            v::DISTURBANCE_HOLD,
+            v::DISTURBANCE_BANDWIDTH,
+            v::MAX_SUBSTEP,
+        ]
+        .contains(&vr)
     }
 
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
@@ -142,7 +152,7 @@ impl Model for SphericalMotor {
         vars.set_vec3(v::SHAFT, &r.column(2).into_owned());
         // Resolved at `time`: update_outputs, which runs first, refuses it otherwise.
         let d = disturbance(vars);
-        let dist = d.value(self.interval(&d, time));
+        let dist = self.disturbance_at(&d, time);
         vars.set_vec3(v::TAU_DIST, &dist);
         let energy = dynamics::kinetic_energy_sc(m, sb, cb, &self.dq);
         if !energy.is_finite() {
@@ -164,7 +174,7 @@ impl Model for SphericalMotor {
         let d = disturbance(vars);
         let max_substep = vars.get(v::MAX_SUBSTEP);
         let end = time + h;
-        let boundaries = if d.is_off() { 0.0 } else { h / d.hold };
+        let boundaries = if d.is_held() { h / d.hold } else { 0.0 };
         if h / max_substep + boundaries > MAX_SUBSTEPS_PER_STEP {
             return StepResult::Failed(format!(
                 "a communication step of {h} s needs more than {MAX_SUBSTEPS_PER_STEP:e} substeps (max_substep = {max_substep} s, disturbance_hold = {} s)",
@@ -190,7 +200,7 @@ impl Model for SphericalMotor {
                 ));
             }
             segments_left -= 1;
-            let (seg_end, dist) = if d.is_off() {
+            let (seg_end, dist) = if !d.is_held() {
                 (end, Vector3::zeros())
             } else {
                 let k = d.interval(t);
@@ -204,11 +214,18 @@ impl Model for SphericalMotor {
                     d.hold
                 ));
             }
-            let f = tau + dist;
             let n = substep_count(seg_end - t, max_substep);
             let dt = (seg_end - t) / n as f64;
+            // The band-limited disturbance is sampled at each substep's midpoint (an error
+            // of dt^2 / 24 times its second derivative in the substep's impulse).
+            let mut wave = d.wave().map(|w| w.phasors(t + 0.5 * dt, dt));
+            let mut f = tau + dist;
             for i in 0..n {
                 let at = t + i as f64 * dt;
+                if let Some(p) = wave.as_mut() {
+                    f = tau + p.value();
+                    p.advance();
+                }
                 let r = substep::advance(
                     &k,
                     &mut self.q,
@@ -338,6 +355,23 @@ mod tests {
             assert_eq!(b.step(&mut vb, k as f64 * 1e-3, 1e-3), StepResult::Done);
         }
         assert!((a.q - b.q).norm() < 1e-12 && (a.dq - b.dq).norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_band_limited_disturbance_moves_the_rotor_independently_of_the_step() {
+        let (mut a, mut va) = setup([0.0; 3]);
+        va.set(v::DISTURBANCE_STD, 0.3);
+        va.set(v::DISTURBANCE_KIND, 1.0);
+        let (mut b, mut vb) = (a.clone(), va.clone());
+        assert_eq!(a.step(&mut va, 0.0, 0.05), StepResult::Done);
+        for k in 0..50 {
+            assert_eq!(b.step(&mut vb, k as f64 * 1e-3, 1e-3), StepResult::Done);
+        }
+        assert!((a.dq - b.dq).norm() < 1e-13, "{:?} {:?}", a.dq, b.dq);
+        assert!(a.dq.norm() > 1e-3, "the disturbance acts: {:?}", a.dq);
+        a.update_deferred(&mut va, 0.05).unwrap();
+        let d = disturbance(&va);
+        assert_eq!(va.vec3(v::TAU_DIST), d.wave().unwrap().at(0.05));
     }
 
     #[test]

@@ -35,6 +35,15 @@ impl SphericalMotor {
         self.held.unwrap_or_else(|| d.interval(time))
     }
 
+    /// The disturbance torque in effect at `time`: the band-limited one is a function of
+    /// time alone (no events), the held one that of `interval`.
+    pub(super) fn disturbance_at(&self, d: &Disturbance, time: f64) -> Vector3<f64> {
+        match d.wave() {
+            Some(w) => w.at(time),
+            None => d.value(self.interval(d, time)),
+        }
+    }
+
     pub(super) fn get_states(&self, x: &mut [f64]) {
         x[..3].copy_from_slice(self.q.as_slice());
         x[3..6].copy_from_slice(self.dq.as_slice());
@@ -52,7 +61,7 @@ impl SphericalMotor {
     /// dx = (dq, ddq) with ddq = H^-1 (tau + tau_dist - B v1 - C v2).
     pub(super) fn rates(&self, vars: &Vars, time: f64, dx: &mut [f64]) -> Result<(), String> {
         let d = disturbance(vars);
-        let ddq = self.accelerations(vars, &d.value(self.interval(&d, time)))?;
+        let ddq = self.accelerations(vars, &self.disturbance_at(&d, time))?;
         dx[..3].copy_from_slice(self.dq.as_slice());
         dx[3..6].copy_from_slice(ddq.as_slice());
         Ok(())
@@ -113,7 +122,7 @@ impl SphericalMotor {
         let stop = (s <= EVENT_THRESHOLD * (1.0 + 1e-3)).then(|| {
             format!("the Euler angles are singular at beta = {} (|sin beta| = {s:e}, the event indicator's threshold {EVENT_THRESHOLD:e}): the motion cannot be continued in these coordinates", self.q[1])
         });
-        let next_time = (!d.is_off()).then(|| d.boundary(k + 1));
+        let next_time = d.is_held().then(|| d.boundary(k + 1));
         EventUpdate { next_time, stop }
     }
 }
