@@ -297,7 +297,14 @@ mod tests {
             assert!((x.sqrt() - 0.3).abs() < 0.03, "rms {}", x.sqrt());
         }
         assert_eq!(d.at(1.234), w.at(1.234));
-        assert!(!band(2.0).is_held() && Disturbance { kind: Kind::Held, ..d }.is_held());
+        assert!(
+            !band(2.0).is_held()
+                && Disturbance {
+                    kind: Kind::Held,
+                    ..d
+                }
+                .is_held()
+        );
     }
 
     #[test]
