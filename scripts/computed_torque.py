@@ -15,8 +15,10 @@ import cosim
 from slave import Slave
 
 NAME = "ComputedTorque"
-# Critically damped PD at OMEGA rad/s (10-90% rise about 3.36 / OMEGA = 0.34 s).
-OMEGA = 10.0
+# Critically damped PD at OMEGA rad/s (10-90% rise about 3.36 / OMEGA = 0.48 s, near the
+# laws' 0.44 s): a faster PD needs a larger torque jump at the step, which has content
+# above the chattering cutoff in the step's window (at 10 rad/s, 0.96% of SMC's there).
+OMEGA = 7.0
 KP, KD = OMEGA ** 2, 2.0 * OMEGA
 
 

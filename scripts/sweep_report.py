@@ -39,11 +39,12 @@ def label(p):
 
 
 def levels(fronts):
-    """Error levels log-spaced over the span of all fronts (inner points): at each, a law
-    competes with its least chattering front point at or below that error, if it has one."""
+    """Error levels log-spaced over the span of all fronts, its top included (so every law
+    with a front competes there): at each, a law competes with its least chattering front
+    point at or below that error, if it has one."""
     lo = min(fr[0][ERR] for fr in fronts.values())
     hi = max(fr[-1][ERR] for fr in fronts.values())
-    return [float(x) for x in np.geomspace(lo, hi, LEVELS + 2)[1:-1]] if lo < hi else []
+    return [float(x) for x in np.geomspace(lo, hi, LEVELS + 1)[1:]] if lo < hi else []
 
 
 def least_chattering(fr, level):
