@@ -227,7 +227,7 @@ def refine(runner, args, mc_plants, defaults, say):
     pts = {law: sweep_grid.initial_points(law, defaults[law]) for law in laws}
     new = {law: list(range(len(pts[law]))) for law in laws}
     rows = {law: [] for law in laws}
-    ref, hv, active, rounds = {}, {}, set(laws), []
+    ref, hv, rounds = {}, {}, []
     for rnd in range(args.rounds):
         batch = [r for law in laws for i in new[law]
                  for r in sweep_grid.runs_of(sweep_grid.SMOOTH, law, pts[law][i], i, mc_plants,
@@ -253,8 +253,6 @@ def refine(runner, args, mc_plants, defaults, say):
             hv[law] = h
             room = args.budget - len(pts[law])
             add = sweep_front.refinements(fr, pts[law], room) if change >= sweep_grid.HV_TOLERANCE else []
-            if not add:
-                active.discard(law)
             new[law] = list(range(len(pts[law]), len(pts[law]) + len(add)))
             pts[law] += add
     return rows, rounds
