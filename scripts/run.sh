@@ -22,7 +22,7 @@ echo
 echo "== where the main job's time went (s)"
 echo "  setup (Python venv, Debian packages, cross toolchains): $t_setup"
 echo "  packaging, all platforms: $t_package"
-sed -n 's/^== \([A-Za-z0-9]*\) library built in \([0-9.]*\) s$/    building the \1 library: \2/p' "$log"
+sed -n 's/^== \([A-Za-z0-9_-]*\) library built in \([0-9.]*\) s$/    building the \1 library: \2/p' "$log"
 sed -n 's/^time: \(study\|sweep\) \([0-9.]*\) s$/  the \1: \2/p' "$log"
 echo "  total: $((SECONDS - t0))"
 echo "== what it wrote"

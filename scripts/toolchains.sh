@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The cross toolchains the packager needs (sourced after venv.sh by run.sh and test.sh):
 # Debian's rustc-web with its std source and mingw-w64 for win64, and cargo-zigbuild with
-# zig (PyPI, in .venv) for linux64 and aarch64-linux against glibc 2.17. With the argument
+# zig (PyPI, in .venv) for linux64 and aarch64-linux against glibc 2.17, and LLVM 22's
+# ld64.lld and llvm-lipo for macOS (with zig's libSystem stub; no SDK). With the argument
 # "test", also Wine, which runs the win64 build in the tests, and the aarch64 cross gcc and
 # qemu-user-static, which build and run the C importer on the aarch64 build. Argument:
 # build or test.
 missing=()
-wanted=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64)
+wanted=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 lld-22 llvm-22)
 [ "${1:-}" = test ] && wanted+=(wine64 gcc-aarch64-linux-gnu qemu-user-static)
 for p in "${wanted[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")

@@ -3,7 +3,8 @@
 //! archive holds its modelDescription.xml (FMI 2.0: the model's source XML verbatim; FMI
 //! 3.0: generated from it by build.rs), the one shared library of every model for each
 //! platform the version names (`binaries/linux64/<id>.so`, `binaries/win64/<id>.dll`;
-//! `binaries/x86_64-linux/`, `x86_64-windows/`, `aarch64-linux/`; see `platforms.rs`), and
+//! `binaries/darwin64/<id>.dylib`; `binaries/x86_64-linux/`, `x86_64-windows/`,
+//! `aarch64-linux/`, `x86_64-darwin/`, `aarch64-darwin/`; see `platforms.rs`), and
 //! `documentation/index.html` generated from the variable table.
 
 #[path = "package/documentation.rs"]
@@ -11,7 +12,7 @@ mod documentation;
 #[path = "package/platforms.rs"]
 mod platforms;
 
-use platforms::Platform;
+use platforms::{Libraries, Member};
 use smc_fmu::fmi::fmi3::interface::{self, Interface};
 use smc_fmu::model::ModelInfo;
 use smc_fmu::models;
@@ -32,7 +33,7 @@ struct Version<'a> {
 fn package(
     info: &ModelInfo,
     equations: &[&str],
-    libs: &[(Platform, Vec<u8>)],
+    libs: &[Member],
     version: &Version,
 ) -> Res<PathBuf> {
     let path = version.dir.join(format!("{}.fmu", info.identifier));
@@ -41,10 +42,7 @@ fn package(
     let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     zip.start_file("modelDescription.xml", opts)?;
     zip.write_all(version.xml.as_bytes())?;
-    for (platform, lib) in libs {
-        let Some(member) = platform.member(version.number, info.identifier) else {
-            continue;
-        };
+    for (member, lib) in libs {
         zip.start_file(member, opts.unix_permissions(0o755))?;
         zip.write_all(lib)?;
     }
@@ -69,11 +67,7 @@ fn main() -> Res<()> {
     for v in &versions {
         eprintln!("== toolchain {v}");
     }
-    let mut libs = Vec::new();
-    for platform in platforms::ALL {
-        let lib = platform.build(target)?;
-        libs.push((platform, std::fs::read(&lib)?));
-    }
+    let libs = Libraries::build(target)?;
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(out_dir.join("3.0"))?;
     // What built these bytes; fmu-tests/test_reproducible.py holds it to scripts/toolchains.lock.
@@ -81,6 +75,7 @@ fn main() -> Res<()> {
     for entry in &models::MODELS {
         let info = (entry.info)();
         let arrays = interface::by_identifier(info.identifier).ok_or("no FMI 3.0 interface")?;
+        let members = libs.members(info.identifier)?;
         let versions = [
             Version {
                 number: 2,
@@ -95,8 +90,8 @@ fn main() -> Res<()> {
                 arrays: Some(arrays),
             },
         ];
-        for version in &versions {
-            let path = package(info, &(entry.equations)(), &libs, version)?;
+        for (version, libs) in versions.iter().zip(&members) {
+            let path = package(info, &(entry.equations)(), libs, version)?;
             println!("{}", path.display());
         }
     }

@@ -12,6 +12,10 @@
 //! - aarch64-linux (FMI 3.0 only: FMI 2.0 names no ARM platform): `cargo zigbuild` for
 //!   aarch64-unknown-linux-gnu.2.17 with Debian's rustc-web and its std source
 //!   (`-Zbuild-std`, as for win64), so it needs no glibc newer than 2.17 either.
+//! - macOS, x86_64 and arm64: see `macos.rs` (FMI 2.0: one universal `darwin64` file).
+
+#[path = "macos.rs"]
+mod macos;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -99,23 +103,97 @@ impl Platform {
             .arg(&manifest)
             .arg("--target-dir")
             .arg(&cross);
-        eprintln!("== building the {self:?} library");
-        let start = std::time::Instant::now();
-        let status = cmd.status()?;
-        eprintln!(
-            "== {self:?} library built in {:.1} s",
-            start.elapsed().as_secs_f64()
-        );
-        if !status.success() || !lib.is_file() {
-            return Err(format!("building {} failed ({status})", lib.display()).into());
-        }
+        timed(&format!("{self:?}"), &mut cmd, &lib)?;
         Ok(lib)
+    }
+}
+
+/// Runs the build `cmd` of the library `lib`, saying how long it took ("== <what> library
+/// built in <s> s", which scripts/run.sh reads).
+fn timed(what: &str, cmd: &mut Command, lib: &Path) -> Res<()> {
+    eprintln!("== building the {what} library");
+    let start = std::time::Instant::now();
+    let status = cmd.status()?;
+    eprintln!(
+        "== {} library built in {:.1} s",
+        what.replace(' ', "-"),
+        start.elapsed().as_secs_f64()
+    );
+    if !status.success() || !lib.is_file() {
+        return Err(format!("building {} failed ({status})", lib.display()).into());
+    }
+    Ok(())
+}
+
+/// The libraries of every platform: the shared libraries built once for all models, and
+/// the macOS archives linked per model.
+pub struct Libraries {
+    shared: Vec<(Platform, Vec<u8>)>,
+    archives: Vec<(macos::Arch, PathBuf)>,
+    sdk: PathBuf,
+    cross: PathBuf,
+}
+
+/// A library inside an FMU: its path in the archive and its bytes.
+pub type Member = (String, Vec<u8>);
+
+impl Libraries {
+    pub fn build(target: &Path) -> Res<Self> {
+        let cross = target.join("cross");
+        let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+        let mut shared = Vec::new();
+        for platform in ALL {
+            let lib = platform.build(target)?;
+            shared.push((platform, std::fs::read(&lib)?));
+        }
+        let mut archives = Vec::new();
+        for arch in [macos::X86_64, macos::ARM64] {
+            archives.push((arch, arch.archive(&cross, &manifest)?));
+        }
+        let sdk = macos::sdk(&cross)?;
+        Ok(Libraries {
+            shared,
+            archives,
+            sdk,
+            cross,
+        })
+    }
+
+    /// The libraries of model `id`'s FMI 2.0 FMU and of its FMI 3.0 FMU.
+    pub fn members(&self, id: &str) -> Res<[Vec<Member>; 2]> {
+        let mut fmi2 = Vec::new();
+        let mut fmi3 = Vec::new();
+        for (platform, lib) in &self.shared {
+            for (version, list) in [(2, &mut fmi2), (3, &mut fmi3)] {
+                if let Some(member) = platform.member(version, id) {
+                    list.push((member, lib.clone()));
+                }
+            }
+        }
+        let mut slices = Vec::new();
+        for (arch, archive) in &self.archives {
+            let dir = self.cross.join("macos").join(arch.ld);
+            let bytes = arch.link(archive, &self.sdk, &dir, id)?;
+            let folder = if arch.ld == "x86_64" {
+                "x86_64-darwin"
+            } else {
+                "aarch64-darwin"
+            };
+            fmi3.push((format!("binaries/{folder}/{id}.dylib"), bytes));
+            slices.push(dir.join(format!("{id}.dylib")));
+        }
+        let fat = self.cross.join("macos").join(format!("{id}.dylib"));
+        fmi2.push((
+            format!("binaries/darwin64/{id}.dylib"),
+            macos::universal(&slices, &fat)?,
+        ));
+        Ok([fmi2, fmi3])
     }
 }
 
 /// A command without the calling cargo's build environment (its flags and jobserver are
 /// for the host build).
-fn command(program: PathBuf) -> Command {
+pub(super) fn command(program: PathBuf) -> Command {
     let mut c = Command::new(program);
     for var in [
         "RUSTC",
@@ -131,7 +209,7 @@ fn command(program: PathBuf) -> Command {
 }
 
 /// A tool on PATH, or an error that says how to get it.
-fn tool(name: &str) -> Res<PathBuf> {
+pub(super) fn tool(name: &str) -> Res<PathBuf> {
     let path = std::env::var_os("PATH").unwrap_or_default();
     std::env::split_paths(&path)
         .map(|d| d.join(name))
@@ -142,7 +220,7 @@ fn tool(name: &str) -> Res<PathBuf> {
 }
 
 /// Debian's own cargo or rustc (rustc-web), not rustup's.
-fn debian(name: &str) -> Res<PathBuf> {
+pub(super) fn debian(name: &str) -> Res<PathBuf> {
     let p = Path::new("/usr/bin").join(name);
     if p.is_file() {
         Ok(p)
@@ -154,17 +232,25 @@ fn debian(name: &str) -> Res<PathBuf> {
 /// The versions of the toolchains the libraries are built with, one line each: the same
 /// versions give the same bytes (fmu-tests/test_reproducible.py).
 pub fn toolchain_versions() -> Vec<String> {
-    let first_line = |program: Res<PathBuf>, args: &[&str]| -> String {
-        let Ok(p) = program else {
-            return "missing".into();
-        };
-        command(p)
-            .args(args)
-            .output()
-            .ok()
-            .and_then(|o| String::from_utf8(o.stdout).ok())
+    let output = |program: Res<PathBuf>, args: &[&str]| -> Option<String> {
+        let out = command(program.ok()?).args(args).output().ok()?;
+        String::from_utf8(out.stdout).ok()
+    };
+    let first_line = |program, args| {
+        output(program, args)
             .and_then(|s| s.lines().next().map(str::to_string))
-            .unwrap_or_else(|| "unknown".into())
+            .unwrap_or_else(|| "missing".into())
+    };
+    // llvm-lipo names itself on the first line and its version on another.
+    let version_line = |program, args| {
+        output(program, args)
+            .and_then(|s| {
+                s.lines()
+                    .find(|l| l.contains("version"))
+                    .map(str::trim)
+                    .map(str::to_string)
+            })
+            .unwrap_or_else(|| "missing".into())
     };
     vec![
         format!(
@@ -172,7 +258,7 @@ pub fn toolchain_versions() -> Vec<String> {
             first_line(tool("rustc"), &["-V"])
         ),
         format!(
-            "Debian rustc (win64, aarch64 std): {}",
+            "Debian rustc (win64, aarch64, macOS std): {}",
             first_line(debian("rustc"), &["-V"])
         ),
         format!(
@@ -182,6 +268,14 @@ pub fn toolchain_versions() -> Vec<String> {
         format!(
             "zig: {}",
             first_line(tool("python3"), &["-m", "ziglang", "version"])
+        ),
+        format!(
+            "ld64.lld (macOS): {}",
+            first_line(Ok(macos::LINKER.into()), &["--version"])
+        ),
+        format!(
+            "llvm-lipo (macOS): {}",
+            version_line(Ok(macos::LIPO.into()), &["--version"])
         ),
         format!(
             "mingw-w64 gcc: {}",
