@@ -30,6 +30,13 @@
     <Category name="logStatusFatal" description="Messages returned with fmi2Fatal"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="8.0" stepSize="0.001"/>
+  <!-- Which variables the event indicators are (FMI 2.0 only counts them; the FMI 3.0
+       description, generated from this one, lists them as EventIndicator elements). -->
+  <VendorAnnotations>
+    <Tool name="smc-fmu">
+      <EventIndicator valueReference="42"/>
+    </Tool>
+  </VendorAnnotations>
   <ModelVariables>
     <!-- index 1 -->
     <ScalarVariable name="Ia" valueReference="0" causality="parameter" variability="fixed" initial="exact" description="Transverse moment of inertia Ixx = Iyy of the rotor">
@@ -198,6 +205,10 @@
     <!-- index 42 -->
     <ScalarVariable name="disturbance_bandwidth" valueReference="41" causality="parameter" variability="fixed" initial="exact" description="Upper frequency limit of the band-limited disturbance (disturbance_kind = 1): 8 sines per axis at frequencies in [0.1, 1) times this">
       <Real unit="Hz" min="0" start="2"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="singularity_indicator" valueReference="42" causality="local" variability="continuous" initial="calculated" description="Event indicator of the Euler-angle singularity: s sin(beta) - 2e-6, s the sign of sin(beta) at the last event update (of sin(beta) itself before the first); it falls below zero as beta nears a multiple of pi">
+      <Real/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -7,6 +7,8 @@
 mod common;
 #[path = "hostile/fmi3.rs"]
 mod fmi3;
+#[path = "hostile/fmi3_me.rs"]
+mod fmi3_me;
 #[path = "hostile/fmi3_standard.rs"]
 mod fmi3_standard;
 #[path = "hostile/handles.rs"]
@@ -108,6 +110,14 @@ const GROUPS: &[(&str, fn())] = &[
     (
         "fmi3 dependencies, names, nValues",
         review::fmi3_initial_dependencies_names_and_n_values,
+    ),
+    (
+        "fmi3 ME call sequence",
+        fmi3_me::every_function_in_every_me_state,
+    ),
+    (
+        "fmi3 ME interfaces, NULLs, sizes and values",
+        fmi3_me::wrong_interface_null_arrays_sizes_and_values,
     ),
 ];
 

@@ -79,6 +79,8 @@ pub struct Checked {
     /// The source's variables, then the implicit `time`.
     pub vars: Vec<Var>,
     pub structure: Structure,
+    /// Model Exchange: the variables (0-based positions) that are the event indicators.
+    pub event_indicators: Vec<usize>,
 }
 
 impl Checked {
@@ -269,6 +271,38 @@ fn check_model_exchange(file: &str, md: &Fmi) {
     }
 }
 
+/// The event indicators named in `<VendorAnnotations><Tool name="smc-fmu">`: as many as
+/// numberOfEventIndicators, each a continuous Real that is not an input or a parameter.
+fn check_event_indicators(file: &str, md: &Fmi, vars: &[Var]) -> Vec<usize> {
+    let listed: Vec<usize> = md
+        .vendor_annotations
+        .iter()
+        .flat_map(|a| &a.tools)
+        .filter(|t| t.name == "smc-fmu")
+        .flat_map(|t| &t.event_indicators)
+        .map(|e| e.value_reference)
+        .collect();
+    if listed.len() != md.number_of_event_indicators {
+        fail(file, format!("numberOfEventIndicators = {}, but VendorAnnotations/Tool smc-fmu names {} EventIndicator variables", md.number_of_event_indicators, listed.len()));
+    }
+    for &vr in &listed {
+        let ok = vars.get(vr).is_some_and(|v| {
+            v.ty == "Real"
+                && v.variability == "continuous"
+                && matches!(v.causality.as_str(), "local" | "output")
+        });
+        if !ok {
+            fail(
+                file,
+                format!(
+                    "event indicator valueReference {vr} must be a continuous Real local or output"
+                ),
+            );
+        }
+    }
+    listed
+}
+
 /// Checks one ScalarVariable at position `pos` and returns it.
 fn check_var(
     file: &str,
@@ -387,6 +421,8 @@ pub struct Structure {
     /// Model Exchange: the continuous states and their derivatives, in Derivatives order.
     pub states: Vec<usize>,
     pub derivatives: Vec<usize>,
+    /// Per derivative (same order): the knowns (inputs, states) it depends on.
+    pub derivative_dependencies: Vec<Vec<usize>>,
     /// 0-based positions of the initial unknowns.
     pub initial_unknowns: Vec<usize>,
     /// Per initial unknown (same order): the knowns it depends on, None if the source
@@ -424,7 +460,11 @@ fn check_outputs(file: &str, md: &Fmi, vars: &[Var], states: &[usize]) -> Vec<(u
 
 /// Model Exchange: Derivatives lists every variable with a `derivative` attribute, in
 /// document order; each is the derivative of a continuous Real; they depend on knowns.
-fn check_derivatives(file: &str, md: &Fmi, vars: &[Var]) -> (Vec<usize>, Vec<usize>) {
+fn check_derivatives(
+    file: &str,
+    md: &Fmi,
+    vars: &[Var],
+) -> (Vec<usize>, Vec<usize>, Vec<Vec<usize>>) {
     let n = vars.len();
     let with: Vec<usize> = (0..n).filter(|&i| vars[i].derivative.is_some()).collect();
     let listed = unknowns(&md.model_structure.derivatives);
@@ -435,12 +475,13 @@ fn check_derivatives(file: &str, md: &Fmi, vars: &[Var]) -> (Vec<usize>, Vec<usi
                 "derivatives are declared only with ModelExchange".into(),
             );
         }
-        return (Vec::new(), Vec::new());
+        return (Vec::new(), Vec::new(), Vec::new());
     }
     if listed.iter().map(|u| u.index - 1).collect::<Vec<_>>() != with {
         fail(file, "ModelStructure/Derivatives must list every variable with a derivative attribute, in order".into());
     }
     let states: Vec<usize> = with.iter().map(|&i| vars[i].derivative.unwrap()).collect();
+    let mut deps = Vec::new();
     for (&der, &x) in with.iter().zip(&states) {
         let ok = x < n && vars[x].ty == "Real" && vars[x].variability == "continuous";
         if !ok || vars[der].ty != "Real" || vars[der].variability != "continuous" {
@@ -455,6 +496,7 @@ fn check_derivatives(file: &str, md: &Fmi, vars: &[Var]) -> (Vec<usize>, Vec<usi
     }
     for u in listed {
         let d = parse_indices(file, &u.dependencies, n);
+        deps.push(d.clone());
         if let Some(k) = d
             .iter()
             .find(|&&k| vars[k].causality != "input" && !states.contains(&k))
@@ -469,7 +511,7 @@ fn check_derivatives(file: &str, md: &Fmi, vars: &[Var]) -> (Vec<usize>, Vec<usi
             );
         }
     }
-    (states, with)
+    (states, with, deps)
 }
 
 /// InitialUnknowns: every calculated output and calculated parameter, and in Model
@@ -478,7 +520,7 @@ fn check_initial_unknowns(
     file: &str,
     md: &Fmi,
     vars: &[Var],
-    me: &(Vec<usize>, Vec<usize>),
+    me: &(Vec<usize>, Vec<usize>, Vec<Vec<usize>>),
 ) -> (Vec<usize>, Vec<Option<Vec<usize>>>) {
     let calculated = |v: &Var| v.initial.as_deref().unwrap_or("calculated") != "exact";
     let expected: Vec<usize> = (0..vars.len())
@@ -525,6 +567,7 @@ fn check_structure(file: &str, md: &Fmi, vars: &[Var]) -> Structure {
         initial_dependencies,
         states: me.0,
         derivatives: me.1,
+        derivative_dependencies: me.2,
     }
 }
 
@@ -602,11 +645,13 @@ pub fn check(file: &str, stem: &str, md: Fmi) -> Checked {
     }
     check_arrays(file, &vars);
     let structure = check_structure(file, &md, &vars);
+    let event_indicators = check_event_indicators(file, &md, &vars);
     let mut vars = vars;
     vars.push(implicit_time(&units));
     Checked {
         md,
         vars,
         structure,
+        event_indicators,
     }
 }

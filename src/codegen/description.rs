@@ -35,10 +35,33 @@ pub struct Fmi {
     pub log_categories: LogCategories,
     #[serde(rename = "DefaultExperiment")]
     pub default_experiment: DefaultExperiment,
+    #[serde(rename = "VendorAnnotations", default)]
+    pub vendor_annotations: Option<VendorAnnotations>,
     #[serde(rename = "ModelVariables")]
     pub model_variables: ModelVariables,
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
+}
+
+/// `<VendorAnnotations><Tool name="smc-fmu">`: which variables the event indicators are.
+#[derive(Deserialize, Default)]
+pub struct VendorAnnotations {
+    #[serde(rename = "Tool", default)]
+    pub tools: Vec<Tool>,
+}
+
+#[derive(Deserialize)]
+pub struct Tool {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "EventIndicator", default)]
+    pub event_indicators: Vec<EventIndicator>,
+}
+
+#[derive(Deserialize)]
+pub struct EventIndicator {
+    #[serde(rename = "@valueReference")]
+    pub value_reference: usize,
 }
 
 #[derive(Deserialize)]

@@ -127,7 +127,8 @@ fn start_text(v: &Var) -> String {
     }
 }
 
-fn variable_xml(file: &str, a: &Array) -> String {
+/// `derivative`: the value reference of the array this one is the derivative of.
+fn variable_xml(file: &str, a: &Array, derivative: Option<usize>) -> String {
     check_uniform(file, a);
     let h = a.head();
     let ty = fmi3_type(h.ty);
@@ -144,6 +145,9 @@ fn variable_xml(file: &str, a: &Array) -> String {
     write!(s, " description=\"{}\"", escape(description(a))).unwrap();
     if !h.unit.is_empty() {
         write!(s, " unit=\"{}\"", escape(&h.unit)).unwrap();
+    }
+    if let Some(d) = derivative {
+        write!(s, " derivative=\"{d}\"").unwrap();
     }
     // Int32 bounds are integers in FMI 3.0's schema; Float64 ones keep every digit.
     let number = |x: f64| {
@@ -175,25 +179,66 @@ fn variable_xml(file: &str, a: &Array) -> String {
     s
 }
 
-/// The initial unknowns of a Co-Simulation-only FMU (the source's Model Exchange ones,
-/// state derivatives, are not).
-fn cs_initial_unknown(v: &Var) -> bool {
-    matches!(v.causality.as_str(), "output" | "calculatedParameter")
+/// Whether the source's initial unknown at `pos` is one in FMI 3.0: every one with Model
+/// Exchange; in a Co-Simulation-only FMU the outputs and calculated parameters (the state
+/// derivatives are Model Exchange's).
+fn initial_unknown(m: &Checked, pos: usize) -> bool {
+    m.md.model_exchange.is_some()
+        || matches!(
+            m.vars[pos].causality.as_str(),
+            "output" | "calculatedParameter"
+        )
 }
 
-/// The FMI 3.0 value references an output's elements depend on, in document order.
+/// The array holding source position `pos`.
+fn array_of<'a>(arrays: &'a [Array<'a>], pos: usize) -> &'a Array<'a> {
+    arrays
+        .iter()
+        .find(|a| a.contains(pos))
+        .expect("every position is in an array")
+}
+
+/// The FMI 3.0 value references of the arrays holding `positions`, in document order.
+fn arrays_holding(arrays: &[Array], positions: &[usize]) -> Vec<usize> {
+    arrays
+        .iter()
+        .filter(|b| positions.iter().any(|&i| b.contains(i)))
+        .map(|b| b.first)
+        .collect()
+}
+
+/// Model Exchange: per state-derivative array (in Derivatives order), the value references
+/// of what it depends on (inputs and states).
+fn derivative_arrays(m: &Checked, arrays: &[Array]) -> Vec<(usize, Vec<usize>)> {
+    let st = &m.structure;
+    let mut out: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (&d, deps) in st.derivatives.iter().zip(&st.derivative_dependencies) {
+        let a = array_of(arrays, d);
+        if out.last().map(|(vr, _)| *vr) != Some(a.first) {
+            out.push((a.first, Vec::new()));
+        }
+        out.last_mut().unwrap().1.extend(deps);
+    }
+    out.into_iter()
+        .map(|(vr, deps)| (vr, arrays_holding(arrays, &deps)))
+        .collect()
+}
+
+/// The FMI 3.0 value references an output's elements depend on, in document order: the
+/// inputs, and with Model Exchange the continuous states too (one ModelStructure serves
+/// both interfaces, as in FMI 2.0).
 fn output_dependencies(m: &Checked, arrays: &[Array], a: &Array) -> Vec<usize> {
-    let inputs: Vec<usize> = m
-        .feedthrough()
+    let table = if m.md.model_exchange.is_some() {
+        m.structure.outputs.clone()
+    } else {
+        m.feedthrough()
+    };
+    let knowns: Vec<usize> = table
         .iter()
         .filter(|(o, _)| a.contains(*o))
         .flat_map(|(_, d)| d.iter().copied())
         .collect();
-    arrays
-        .iter()
-        .filter(|b| inputs.iter().any(|&i| b.contains(i)))
-        .map(|b| b.first)
-        .collect()
+    arrays_holding(arrays, &knowns)
 }
 
 /// The FMI 3.0 value references an initial unknown's elements depend on in Initialization
@@ -210,11 +255,7 @@ fn initial_dependencies(m: &Checked, arrays: &[Array], a: &Array) -> Vec<usize> 
             }
         }
     }
-    arrays
-        .iter()
-        .filter(|b| knowns.iter().any(|&k| b.contains(k)))
-        .map(|b| b.first)
-        .collect()
+    arrays_holding(arrays, &knowns)
 }
 
 /// The initial unknowns of the FMI 3.0 description, as arrays.
@@ -222,9 +263,7 @@ fn initial_arrays<'a>(file: &str, m: &Checked, arrays: &'a [Array<'a>]) -> Vec<&
     let mut out = Vec::new();
     for a in arrays {
         let n = (a.first..a.first + a.elems.len())
-            .filter(|&p| {
-                m.structure.initial_unknowns.contains(&p) && cs_initial_unknown(&m.vars[p])
-            })
+            .filter(|&p| m.structure.initial_unknowns.contains(&p) && initial_unknown(m, p))
             .count();
         if n > 0 && n != a.elems.len() {
             fail(
@@ -264,6 +303,14 @@ fn structure_xml(file: &str, m: &Checked, arrays: &[Array]) -> String {
         )
         .unwrap();
     }
+    for (vr, deps) in derivative_arrays(m, arrays) {
+        let deps = joined(&deps, " ");
+        writeln!(
+            s,
+            "    <ContinuousStateDerivative valueReference=\"{vr}\" dependencies=\"{deps}\"/>"
+        )
+        .unwrap();
+    }
     for a in initial_arrays(file, m, arrays) {
         let deps = joined(&initial_dependencies(m, arrays, a), " ");
         writeln!(
@@ -272,6 +319,10 @@ fn structure_xml(file: &str, m: &Checked, arrays: &[Array]) -> String {
             a.first
         )
         .unwrap();
+    }
+    for &z in &m.event_indicators {
+        let vr = array_of(arrays, z).first;
+        writeln!(s, "    <EventIndicator valueReference=\"{vr}\"/>").unwrap();
     }
     s.push_str("  </ModelStructure>\n");
     s
@@ -301,6 +352,14 @@ fn header_xml(m: &Checked, text: &str) -> String {
     // with continuous states (the plant) is the one whose step can stop early, at its
     // singularity (fmi3DoStep then returns early with terminateSimulation).
     let early = md.model_exchange.is_some();
+    if let Some(me) = &md.model_exchange {
+        writeln!(
+            s,
+            "  <ModelExchange modelIdentifier=\"{}\" needsExecutionTool=\"{}\" canBeInstantiatedOnlyOncePerProcess=\"{}\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" providesPerElementDependencies=\"false\" needsCompletedIntegratorStep=\"{}\" providesEvaluateDiscreteStates=\"false\"/>",
+            me.model_identifier, cs.needs_execution_tool, cs.can_be_instantiated_only_once_per_process, !me.completed_integrator_step_not_needed
+        )
+        .unwrap();
+    }
     writeln!(
         s,
         "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"{}\" canBeInstantiatedOnlyOncePerProcess=\"{}\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" providesPerElementDependencies=\"false\" canHandleVariableCommunicationStepSize=\"{}\" maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"{}\" canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\" providesEvaluateDiscreteStates=\"false\"/>",
@@ -338,8 +397,14 @@ pub fn xml(file: &str, m: &Checked, text: &str) -> String {
     let arrays = arrays(m);
     let mut s = header_xml(m, text);
     s.push_str("  <ModelVariables>\n");
+    let me = m.md.model_exchange.is_some();
     for a in &arrays {
-        s.push_str(&variable_xml(file, a));
+        let derivative = a.head().derivative.filter(|_| me);
+        s.push_str(&variable_xml(
+            file,
+            a,
+            derivative.map(|p| array_of(&arrays, p).first),
+        ));
     }
     s.push_str("  </ModelVariables>\n");
     s.push_str(&structure_xml(file, m, &arrays));
@@ -371,6 +436,10 @@ pub fn emit(m: &Checked, xml_path: &str, out: &mut String) -> String {
             .collect();
         write!(outputs, "({}, &[{}]), ", a.first, deps.join(", ")).unwrap();
     }
+    let mut derivatives = String::new();
+    for (vr, deps) in derivative_arrays(m, &arrays) {
+        write!(derivatives, "({vr}, &[{}]), ", joined(&deps, ", ")).unwrap();
+    }
     let mut initial = String::new();
     for a in initial_arrays(xml_path, m, &arrays) {
         let deps = joined(&initial_dependencies(m, &arrays, a), ", ");
@@ -379,7 +448,7 @@ pub fn emit(m: &Checked, xml_path: &str, out: &mut String) -> String {
     let name = super::tables::module_name(id).to_ascii_uppercase();
     writeln!(
         out,
-        "pub static {name}: Interface = Interface {{\n    identifier: {id:?},\n    variables: &[\n{vars}    ],\n    outputs: &[{outputs}],\n    initial: &[{initial}],\n    model_description_xml: include_str!({xml_path:?}),\n}};\n"
+        "pub static {name}: Interface = Interface {{\n    identifier: {id:?},\n    variables: &[\n{vars}    ],\n    outputs: &[{outputs}],\n    derivatives: &[{derivatives}],\n    initial: &[{initial}],\n    model_description_xml: include_str!({xml_path:?}),\n}};\n"
     )
     .unwrap();
     name

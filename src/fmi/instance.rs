@@ -163,7 +163,7 @@ fn computed_reals(info: &ModelInfo, keep: impl Fn(usize) -> bool) -> Vec<Range<u
 }
 
 /// The result type of the checks inside one call: Err carries the status to return.
-type Check<T = ()> = Result<T, Status>;
+pub type Check<T = ()> = Result<T, Status>;
 
 impl Instance {
     pub fn new(
@@ -325,6 +325,23 @@ impl Instance {
     }
 
     /// The call is part of the API but this FMU does not provide it (its flag is false).
+    /// Refuses a function of the other interface type than the instance's (a step on a
+    /// Model Exchange instance, derivatives of a Co-Simulation one).
+    pub fn require_interface(&mut self, func: &str, model_exchange: bool) -> Check {
+        if self.rules.model_exchange == model_exchange {
+            return Ok(());
+        }
+        let (is, was) = if model_exchange {
+            ("Model Exchange", "Co-Simulation")
+        } else {
+            ("Co-Simulation", "Model Exchange")
+        };
+        Err(self.error(
+            func,
+            &format!("{func} is a {is} function, but this instance was instantiated for {was}"),
+        ))
+    }
+
     pub fn unsupported(&mut self, func: &str, allowed: &[Phase], what: &str) -> Status {
         if let Err(s) = self.begin(func, allowed) {
             return s;

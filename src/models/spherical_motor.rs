@@ -13,8 +13,8 @@ use crate::tables::spherical_motor as v;
 use nalgebra::Vector3;
 
 /// The outputs `update_deferred` computes (see there).
-const DEFERRED: [usize; 19] = {
-    let mut out = [0; 19];
+const DEFERRED: [usize; 20] = {
+    let mut out = [0; 20];
     let mut k = 0;
     while k < 9 {
         out[k] = v::R[k / 3][k % 3];
@@ -27,6 +27,7 @@ const DEFERRED: [usize; 19] = {
         k += 1;
     }
     out[18] = v::ENERGY;
+    out[19] = v::SINGULARITY_INDICATOR;
     out
 };
 
@@ -137,7 +138,7 @@ impl Model for SphericalMotor {
         }
     }
 
-    /// R, the shaft, the disturbance, the energy and ddq: an importer that closes the loop
+    /// R, the shaft, the disturbance, the energy, ddq and the event indicator: an importer that closes the loop
     /// over q and dq reads none of them.
     fn deferred() -> &'static [usize] {
         &DEFERRED
@@ -170,6 +171,9 @@ impl Model for SphericalMotor {
         // The disturbance drawn once for both outputs (a Box-Muller draw per axis).
         let ddq = self.accelerations_sc(vars, &dist, sb, cb)?;
         vars.set_vec3(v::DDQ, &ddq);
+        let mut z = [0.0];
+        self.singularity_indicator(&mut z);
+        vars.set(v::SINGULARITY_INDICATOR, z[0]);
         Ok(())
     }
 

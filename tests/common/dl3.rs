@@ -138,6 +138,19 @@ impl Fmu3 {
         }
     }
 
+    /// fmi3InstantiateModelExchange with this FMU's token, logging into `log` (NULL if refused).
+    pub unsafe fn instantiate_me(&self, log: &Messages) -> fmi3Instance {
+        (self.api.fmi3InstantiateModelExchange)(
+            c"instance".as_ptr(),
+            self.token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            log as *const Messages as *mut c_void,
+            Some(record),
+        )
+    }
+
     /// fmi3InstantiateCoSimulation with this FMU's token, logging into `log` (NULL if refused).
     pub unsafe fn instantiate(&self, log: &Messages) -> fmi3Instance {
         (self.api.fmi3InstantiateCoSimulation)(

@@ -165,7 +165,7 @@ fn refused_instantiations(f: &Fmu3) {
         (a.fmi3InstantiateCoSimulation)(n, t, null(), 0, 0, event, 0, r, req, env, logger, None)
     };
     type Inst<'a> = Box<dyn Fn() -> fmi3Instance + 'a>;
-    let cases: Vec<(&str, Inst)> = vec![
+    let mut cases: Vec<(&str, Inst)> = vec![
         ("NULL name", Box::new(move || cs(null(), tok, 0, 0))),
         ("empty name", Box::new(move || cs(c"".as_ptr(), tok, 0, 0))),
         ("NULL token", Box::new(move || cs(name, null(), 0, 0))),
@@ -177,12 +177,6 @@ fn refused_instantiations(f: &Fmu3) {
         (
             "requiredIntermediateVariables",
             Box::new(move || cs(name, tok, 0, 1)),
-        ),
-        (
-            "Model Exchange",
-            Box::new(move || unsafe {
-                (a.fmi3InstantiateModelExchange)(name, tok, null(), 0, 0, env, logger)
-            }),
         ),
         (
             "Scheduled Execution",
@@ -202,6 +196,15 @@ fn refused_instantiations(f: &Fmu3) {
             }),
         ),
     ];
+    // Model Exchange: the controllers have none (the plant's is tested in fmi3_me.rs).
+    if f.id != "SphericalMotor" {
+        cases.push((
+            "Model Exchange",
+            Box::new(move || unsafe {
+                (a.fmi3InstantiateModelExchange)(name, tok, null(), 0, 0, env, logger)
+            }),
+        ));
+    }
     for (what, case) in &cases {
         log.borrow_mut().clear();
         let c = case();

@@ -22,6 +22,13 @@ impl<'a> Inst3<'a> {
         assert!(!c.is_null(), "{:?}", log.borrow());
         Inst3 { f, c, log }
     }
+    /// A Model Exchange instance (the plant's).
+    pub fn new_me(f: &'a Fmu3) -> Inst3<'a> {
+        let log: Box<Messages> = Box::default();
+        let c = unsafe { f.instantiate_me(&log) };
+        assert!(!c.is_null(), "{:?}", log.borrow());
+        Inst3 { f, c, log }
+    }
     /// The messages logged with a status other than fmi3OK.
     pub fn errors(&self) -> Vec<String> {
         let log = self.log.borrow();

@@ -292,8 +292,10 @@ pub fn fmi3_initial_dependencies_names_and_n_values() {
             format!("q's dependencies in Initialization Mode: {init:?}")
         });
         assert_eq!((a.fmi3ExitInitializationMode)(i.c), fmi3OK);
+        // One ModelStructure for both interfaces: after initialization q depends on the
+        // continuous state q (a known in Model Exchange), and on no input.
         let step = deps(i.c);
-        check(step == (fmi3OK, fmi3OK, vec![]), || {
+        check(step == (fmi3OK, fmi3OK, vec![q]), || {
             format!("q's dependencies in Step Mode: {step:?}")
         });
         // instanceName of white space only.

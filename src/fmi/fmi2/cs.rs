@@ -114,7 +114,7 @@ enum StatusValue {
 
 fn get_status(inst: &mut Instance, func: &str, kind: i32) -> Result<StatusValue, Status> {
     inst.begin(func, phases::STATUS)?;
-    interface(inst, func, false)?;
+    inst.require_interface(func, false)?;
     let Some(k) = StatusKind::from_code(kind) else {
         return Err(inst.error(func, &format!("{kind} is not an fmi2StatusKind")));
     };

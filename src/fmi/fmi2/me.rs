@@ -15,7 +15,7 @@ unsafe fn with_me(
     func: &str,
     f: impl FnOnce(&mut Instance) -> Status,
 ) -> fmi2Status {
-    with_instance(c, func, |inst| match interface(inst, func, true) {
+    with_instance(c, func, |inst| match inst.require_interface(func, true) {
         Ok(()) => f(inst),
         Err(s) => s,
     })

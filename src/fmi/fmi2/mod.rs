@@ -64,23 +64,6 @@ unsafe fn with_instance(
     code(unsafe { shims::with_instance(&FRONT, c, func, f) })
 }
 
-/// Refuses a function of the other interface type than the instance's (fmi2DoStep on a
-/// Model Exchange instance, fmi2GetDerivatives on a Co-Simulation one).
-fn interface(inst: &mut Instance, func: &str, model_exchange: bool) -> Result<(), Status> {
-    if inst.rules().model_exchange == model_exchange {
-        return Ok(());
-    }
-    let (is, was) = if model_exchange {
-        ("Model Exchange", "Co-Simulation")
-    } else {
-        ("Co-Simulation", "Model Exchange")
-    };
-    Err(inst.error(
-        func,
-        &format!("{func} is a {is} function, but this instance was instantiated for {was}"),
-    ))
-}
-
 // The other exported functions.
 mod cs;
 pub use cs::*;

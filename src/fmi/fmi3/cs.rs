@@ -18,6 +18,7 @@ pub unsafe extern "C" fn fmi3DoStep(
 ) -> fmi3Status {
     const F: &str = "fmi3DoStep";
     with_instance(instance, F, |inst| {
+        try_status!(inst.require_interface(F, false));
         let event = try_status!(out_arg(inst, F, "eventHandlingNeeded", eventHandlingNeeded));
         let terminate = try_status!(out_arg(inst, F, "terminateSimulation", terminateSimulation));
         let early = try_status!(out_arg(inst, F, "earlyReturn", earlyReturn));
@@ -34,9 +35,18 @@ pub unsafe extern "C" fn fmi3DoStep(
     })
 }
 
-/// The inputs output `vr` depends on directly, or the logged reason why there is no answer.
+/// The knowns output or state derivative `vr` depends on directly, or the logged reason
+/// why there is no answer.
 fn dependencies(inst: &mut Instance, func: &str, vr: u32) -> Result<&'static [u32], Status> {
-    inst.begin(func, phases::DEPENDENCIES)?;
+    let me = inst.rules().model_exchange;
+    inst.begin(
+        func,
+        if me {
+            phases::me::DEPENDENCIES
+        } else {
+            phases::DEPENDENCIES
+        },
+    )?;
     let id = inst.info().identifier;
     let Some(iface) = interface::by_identifier(id) else {
         return Err(inst.fatal(func, &format!("no FMI 3.0 interface for model {id}")));
@@ -48,17 +58,20 @@ fn dependencies(inst: &mut Instance, func: &str, vr: u32) -> Result<&'static [u3
         ));
     };
     // Before and in Initialization Mode the initial unknowns' (InitialUnknown), after it
-    // the outputs' at communication points (Output).
+    // the outputs' (Output), and in Model Exchange the state derivatives'
+    // (ContinuousStateDerivative).
     let initial = matches!(
         inst.phase(),
         Phase::Instantiated | Phase::InitializationMode
     );
-    let (table, what) = if initial {
-        (iface.initial, "an initial unknown (ModelStructure/InitialUnknown), whose dependencies this FMU gives before and in Initialization Mode")
+    let (table, what): (Vec<_>, _) = if initial {
+        (iface.initial.iter().collect(), "an initial unknown (ModelStructure/InitialUnknown), whose dependencies this FMU gives before and in Initialization Mode")
+    } else if me {
+        (iface.outputs.iter().chain(iface.derivatives).collect(), "an output or a state derivative (ModelStructure/Output, ContinuousStateDerivative), whose dependencies this FMU gives after Initialization Mode")
     } else {
-        (iface.outputs, "an output (ModelStructure/Output), whose dependencies this FMU gives after Initialization Mode")
+        (iface.outputs.iter().collect(), "an output (ModelStructure/Output), whose dependencies this FMU gives after Initialization Mode")
     };
-    match table.iter().find(|(o, _)| *o == vr) {
+    match table.into_iter().find(|(o, _)| *o == vr) {
         Some((_, deps)) => Ok(deps),
         None => Err(inst.error(
             func,

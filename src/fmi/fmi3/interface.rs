@@ -23,6 +23,9 @@ pub struct Interface {
     pub variables: &'static [Variable],
     /// Per output: the inputs it depends on directly (ModelStructure/Output).
     pub outputs: &'static [(u32, &'static [u32])],
+    /// Model Exchange: per state-derivative array, the inputs and states it depends on
+    /// (ModelStructure/ContinuousStateDerivative); empty for a Co-Simulation-only model.
+    pub derivatives: &'static [(u32, &'static [u32])],
     /// Per initial unknown: what it depends on in Initialization Mode (InitialUnknown).
     pub initial: &'static [(u32, &'static [u32])],
     pub model_description_xml: &'static str,

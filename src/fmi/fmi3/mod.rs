@@ -1,8 +1,8 @@
 //! The FMI 3.0 front: every function of the FMI 3.0 API (fmi3Functions.h) with its exact
-//! signature, over the same `Instance` as FMI 2.0 with FMI 3.0's rules (`phases`). This FMU
-//! provides Co-Simulation; Model Exchange, Scheduled Execution, Event Mode, clocks and
-//! intermediate update are declared false and their functions return fmi3Error with a
-//! logged reason (`unsupported.rs`). Variables are FMI 3.0 arrays where the source has
+//! signature, over the same `Instance` as FMI 2.0 with FMI 3.0's rules (`phases`). Every
+//! FMU provides Co-Simulation, the plant Model Exchange too (`me.rs`); Scheduled Execution,
+//! Co-Simulation's Event Mode, clocks and intermediate update are declared false and their
+//! functions return fmi3Error with a logged reason (`unsupported.rs`). Variables are FMI 3.0 arrays where the source has
 //! structured arrays (`interface`).
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
@@ -21,6 +21,8 @@ pub use types::*;
 
 mod cs;
 pub use cs::*;
+mod me;
+pub use me::*;
 mod state;
 pub use state::*;
 mod unsupported;
@@ -109,6 +111,38 @@ fn refuse(logger: Logger, func: &str, message: &str) -> fmi3Instance {
     std::ptr::null_mut()
 }
 
+/// What the fmi3Instantiate* functions share: the checks of `model_for`, then `refusal`'s
+/// of the interface's own arguments, then a new instance under `rules`, registered.
+unsafe fn instantiate(
+    (func, logger): (&str, Logger),
+    (name, token): (fmi3String, fmi3String),
+    logging: bool,
+    rules: &'static crate::fmi::instance::Rules,
+    refusal: impl FnOnce(&models::ModelEntry) -> Option<String>,
+    configure: impl FnOnce(&mut Instance),
+) -> fmi3Instance {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let entry = match model_for(str_arg(name), token) {
+            Ok(e) => e,
+            Err(m) => return refuse(logger, func, &m),
+        };
+        if let Some(why) = refusal(entry) {
+            return refuse(logger, func, &why);
+        }
+        let sink = Box::new(move |s: Status, cat: &str, msg: &str| logger.call(s, cat, msg));
+        let mut instance = Instance::new((entry.create)(), rules, logging, sink);
+        configure(&mut instance);
+        let id = (entry.info)().identifier;
+        instance.log(
+            Status::Ok,
+            "logEvents",
+            &format!("{func}: {id} instantiated"),
+        );
+        shims::register(&FRONT, instance).unwrap_or_else(|m| refuse(logger, func, &m))
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     instanceName: fmi3String,
@@ -124,34 +158,60 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     logMessage: fmi3LogMessageCallback,
     _intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
-    const F: &str = "fmi3InstantiateCoSimulation";
     let logger = Logger {
         log: logMessage,
         env: instanceEnvironment,
     };
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        let entry = match model_for(str_arg(instanceName), instantiationToken) {
-            Ok(e) => e,
-            Err(m) => return refuse(logger, F, &m),
-        };
+    let refusal = |_: &models::ModelEntry| {
         if eventModeUsed != 0 {
-            return refuse(
-                logger,
-                F,
-                "eventModeUsed = true, but this FMU has no Event Mode (hasEventMode = false)",
-            );
+            Some(
+                "eventModeUsed = true, but this FMU has no Event Mode (hasEventMode = false)"
+                    .into(),
+            )
+        } else if nRequiredIntermediateVariables != 0 {
+            Some("requiredIntermediateVariables given, but this FMU has no intermediate update (providesIntermediateUpdate = false)".into())
+        } else {
+            None
         }
-        if nRequiredIntermediateVariables != 0 {
-            return refuse(logger, F, "requiredIntermediateVariables given, but this FMU has no intermediate update (providesIntermediateUpdate = false)");
-        }
-        let sink = Box::new(move |s: Status, cat: &str, msg: &str| logger.call(s, cat, msg));
-        let mut instance = Instance::new((entry.create)(), &phases::RULES, loggingOn != 0, sink);
-        instance.allow_early_return(earlyReturnAllowed != 0);
-        let id = (entry.info)().identifier;
-        instance.log(Status::Ok, "logEvents", &format!("{F}: {id} instantiated"));
-        shims::register(&FRONT, instance).unwrap_or_else(|m| refuse(logger, F, &m))
-    }));
-    result.unwrap_or(std::ptr::null_mut())
+    };
+    instantiate(
+        ("fmi3InstantiateCoSimulation", logger),
+        (instanceName, instantiationToken),
+        loggingOn != 0,
+        &phases::RULES,
+        refusal,
+        |inst| inst.allow_early_return(earlyReturnAllowed != 0),
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
+    _resourcePath: fmi3String,
+    _visible: fmi3Boolean,
+    loggingOn: fmi3Boolean,
+    instanceEnvironment: fmi3InstanceEnvironment,
+    logMessage: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let logger = Logger {
+        log: logMessage,
+        env: instanceEnvironment,
+    };
+    let refusal = |entry: &models::ModelEntry| {
+        let info = (entry.info)();
+        (!info.model_exchange).then(|| {
+            format!("Model Exchange is not provided: {} is Co-Simulation only (use fmi3InstantiateCoSimulation)", info.identifier)
+        })
+    };
+    instantiate(
+        ("fmi3InstantiateModelExchange", logger),
+        (instanceName, instantiationToken),
+        loggingOn != 0,
+        &phases::me::RULES,
+        refusal,
+        |_| {},
+    )
 }
 
 #[no_mangle]

@@ -64,7 +64,7 @@ pub fn type_name(t: VarType) -> &'static str {
     }
 }
 
-pub static RULES: Rules = Rules {
+const CO_SIMULATION: Rules = Rules {
     prefix: "fmi3",
     free_state_fn: "fmi3FreeFMUState",
     state_size_fn: "fmi3SerializedFMUStateSize",
@@ -81,3 +81,84 @@ pub static RULES: Rules = Rules {
     model_exchange: false,
     partial_step: Status::Ok,
 };
+
+pub static RULES: Rules = CO_SIMULATION;
+
+/// Model Exchange (section 3.2, and the common states of section 2.3): Event Mode after
+/// Initialization Mode and every event update, Continuous-Time Mode between events.
+/// StepFailed is Event Mode after an event update that set terminateSimulation: only
+/// getting values, FMU states, fmi3Terminate and fmi3Reset remain.
+pub mod me {
+    use super::*;
+
+    pub const ANY_BUT_FATAL: &[Phase] = &[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    pub const GET: &[Phase] = &[
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    /// Parameters and start values before, inputs and states after initialization (the
+    /// instance checks which variable may be set in which mode).
+    pub const SET: &[Phase] = &[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+    ];
+    pub const TERMINATE: &[Phase] = &[EventMode, ContinuousTimeMode, StepFailed];
+    /// fmi3SetTime, fmi3SetContinuousStates, fmi3CompletedIntegratorStep.
+    pub const CONTINUOUS_TIME: &[Phase] = &[ContinuousTimeMode];
+    /// From Continuous-Time Mode (FMI 2.0 allows Event Mode too; FMI 3.0 does not).
+    pub const ENTER_EVENT: &[Phase] = &[ContinuousTimeMode];
+    /// fmi3UpdateDiscreteStates, fmi3EnterContinuousTimeMode.
+    pub const EVENT: &[Phase] = &[EventMode];
+    /// States, derivatives and event indicators.
+    pub const EVALUATE: &[Phase] = GET;
+    /// The nominals and the numbers of states and event indicators: fixed by the model.
+    pub const STRUCTURE: &[Phase] = &[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    pub const DEPENDENCIES: &[Phase] = &[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        StepFailed,
+        Terminated,
+    ];
+
+    fn phase_name(p: Phase) -> &'static str {
+        match p {
+            StepFailed => "Event Mode after an event update that set terminateSimulation",
+            _ => super::phase_name(p),
+        }
+    }
+
+    pub static RULES: Rules = Rules {
+        phase_name,
+        any: ANY_BUT_FATAL,
+        terminate: TERMINATE,
+        get: GET,
+        set: SET,
+        do_step: NONE,
+        model_exchange: true,
+        ..CO_SIMULATION
+    };
+}

@@ -1,7 +1,7 @@
 //! The FMI 3.0 functions of what this FMU does not provide: each is exported with its exact
 //! signature, changes nothing and returns fmi3Error with the reason logged (the capability
-//! flags in the modelDescription say the same). Instantiating for Model Exchange or
-//! Scheduled Execution returns NULL, with the reason logged.
+//! flags in the modelDescription say the same). Instantiating for Scheduled Execution
+//! returns NULL, with the reason logged.
 
 use super::*;
 
@@ -13,21 +13,16 @@ macro_rules! unsupported {
             pub unsafe extern "C" fn $name(instance: fmi3Instance, $($arg: $t),*) -> fmi3Status {
                 const F: &str = stringify!($name);
                 $(let _ = $arg;)*
-                with_instance(instance, F, |inst| inst.unsupported(F, phases::ANY_BUT_FATAL, $what))
+                with_instance(instance, F, |inst| inst.unsupported(F, inst.rules().any, $what))
             }
         )*
     };
 }
 
 type Vr = *const fmi3ValueReference;
-type Flag = *mut fmi3Boolean;
-
-const ME: &str = "Model Exchange (this is a Co-Simulation FMU) is";
 
 unsupported! {
-    fmi3EnterEventMode() => "Event Mode (hasEventMode = false) is";
     fmi3EnterStepMode() => "Event Mode (hasEventMode = false), which fmi3EnterStepMode would leave, is";
-    fmi3UpdateDiscreteStates(a: Flag, b: Flag, c: Flag, d: Flag, e: Flag, t: *mut fmi3Float64) => "Event Mode (hasEventMode = false) is";
     fmi3EvaluateDiscreteStates() => "evaluating discrete states (providesEvaluateDiscreteStates = false) is";
     fmi3GetOutputDerivatives(vr: Vr, nvr: size_t, orders: *const fmi3Int32, values: *mut fmi3Float64, n: size_t) => "output derivatives (maxOutputDerivativeOrder = 0) are";
     fmi3GetDirectionalDerivative(u: Vr, nu: size_t, k: Vr, nk: size_t, seed: *const fmi3Float64, ns: size_t, sens: *mut fmi3Float64, nsens: size_t) => "directional derivatives (providesDirectionalDerivatives = false) are";
@@ -44,36 +39,7 @@ unsupported! {
     fmi3SetIntervalFraction(vr: Vr, nvr: size_t, c: *const fmi3UInt64, r: *const fmi3UInt64) => "clocks (there are none) are";
     fmi3SetShiftDecimal(vr: Vr, nvr: size_t, s: *const fmi3Float64) => "clocks (there are none) are";
     fmi3SetShiftFraction(vr: Vr, nvr: size_t, c: *const fmi3UInt64, r: *const fmi3UInt64) => "clocks (there are none) are";
-    fmi3EnterContinuousTimeMode() => ME;
-    fmi3CompletedIntegratorStep(no_set: fmi3Boolean, enter: Flag, terminate: Flag) => ME;
-    fmi3SetTime(time: fmi3Float64) => ME;
-    fmi3SetContinuousStates(x: *const fmi3Float64, n: size_t) => ME;
-    fmi3GetContinuousStateDerivatives(dx: *mut fmi3Float64, n: size_t) => ME;
-    fmi3GetEventIndicators(z: *mut fmi3Float64, n: size_t) => ME;
-    fmi3GetContinuousStates(x: *mut fmi3Float64, n: size_t) => ME;
-    fmi3GetNominalsOfContinuousStates(x: *mut fmi3Float64, n: size_t) => ME;
-    fmi3GetNumberOfEventIndicators(n: *mut size_t) => ME;
-    fmi3GetNumberOfContinuousStates(n: *mut size_t) => ME;
     fmi3ActivateModelPartition(clock: fmi3ValueReference, time: fmi3Float64) => "Scheduled Execution (this is a Co-Simulation FMU) is";
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    _instanceName: fmi3String,
-    _instantiationToken: fmi3String,
-    _resourcePath: fmi3String,
-    _visible: fmi3Boolean,
-    _loggingOn: fmi3Boolean,
-    instanceEnvironment: fmi3InstanceEnvironment,
-    logMessage: fmi3LogMessageCallback,
-) -> fmi3Instance {
-    let what = "Model Exchange";
-    refuse_interface(
-        logMessage,
-        instanceEnvironment,
-        "fmi3InstantiateModelExchange",
-        what,
-    )
 }
 
 /// Logs that interface `what` is not provided and returns NULL.
@@ -85,7 +51,7 @@ fn refuse_interface(
 ) -> fmi3Instance {
     let logger = Logger { log, env };
     let msg = format!(
-        "{what} is not provided: this FMU is Co-Simulation only (use fmi3InstantiateCoSimulation)"
+        "{what} is not provided: this FMU has no ScheduledExecution (use fmi3InstantiateCoSimulation)"
     );
     catch_unwind(|| refuse(logger, func, &msg)).unwrap_or(std::ptr::null_mut())
 }

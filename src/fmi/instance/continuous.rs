@@ -129,6 +129,15 @@ impl Instance {
         Status::Ok
     }
 
+    /// How many states (`States`) or event indicators (`Indicators`) the model has.
+    pub fn count_of(&mut self, func: &str, allowed: &[Phase], which: Quantity) -> Check<usize> {
+        self.begin(func, allowed)?;
+        Ok(match which {
+            Quantity::Indicators => self.model.indicator_count(),
+            _ => self.model.state_count(),
+        })
+    }
+
     pub fn enter_event_mode(&mut self, func: &str, allowed: &[Phase]) -> Status {
         if let Err(s) = self.begin(func, allowed) {
             return s;
