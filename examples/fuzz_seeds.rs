@@ -154,6 +154,33 @@ fn main() {
         let mut seed = vec![k as u8];
         seed.extend(ops3);
         std::fs::write(dir.join(format!("{}.bin", info.identifier)), seed).unwrap();
+        if info.model_exchange {
+            // FMI 3.0 Model Exchange (first byte's high bit): enter, exit, the event
+            // update, continuous time, the counts, derivatives of six states, SetTime, an
+            // event, its update.
+            let six: Vec<u8> = (0..6).flat_map(|k| [2u8, 2 + k]).collect();
+            let ops: Vec<u8> = [
+                vec![0, 255, 2],
+                vec![0, 255, 3],
+                vec![0, 255, 22, 0, 2, 0, 7],
+                vec![0, 255, 22, 0, 2, 0, 8],
+                vec![0, 255, 22, 0, 2, 0, 9],
+                vec![0, 255, 22, 0, 2, 0, 10],
+                [vec![0, 255, 22, 6], six.clone(), vec![2, 0, 2]].concat(),
+                [vec![0, 255, 22, 6], six, vec![2, 0, 1]].concat(),
+                vec![0, 255, 22, 0, 2, 4, 0],
+                vec![0, 255, 22, 0, 2, 0, 11],
+                vec![0, 255, 22, 0, 2, 0, 6],
+                vec![0, 255, 22, 0, 2, 0, 7],
+                vec![0, 255, 14, 0],
+                vec![0, 255, 17, 0],
+            ]
+            .concat();
+            let mut seed = vec![k as u8 | 0x80];
+            seed.extend(ops);
+            let name = format!("{}-model-exchange.bin", info.identifier);
+            std::fs::write(dir.join(name), seed).unwrap();
+        }
     }
     println!("wrote {}", root.display());
 }

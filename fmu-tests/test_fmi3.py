@@ -89,17 +89,24 @@ def test_the_fmi3_interface_is_the_fmi2_interface_as_arrays(name):
                 assert float({"true": 1, "false": 0}.get(start, start)) == float(
                     {"true": 1, "false": 0}.get(s.start, s.start)), scalar
     assert seen == [v.name for v in md2.modelVariables]
-    # Co-Simulation dependencies are on inputs (the FMI 2.0 plant also lists its states, for
-    # Model Exchange).
-    out2 = [(u.variable.name, sorted(d.name for d in u.dependencies if d.causality == "input"))
-            for u in md2.outputs]
+    # The dependencies are the FMI 2.0 ones as arrays (the union over the elements:
+    # providesPerElementDependencies = false): inputs, and for the plant, whose one
+    # ModelStructure serves Model Exchange too, the continuous states.
+    def as_arrays(unknowns):
+        out = {}
+        for u in unknowns:
+            out.setdefault(u.variable.name.split("[")[0], set()).update(d.name.split("[")[0] for d in u.dependencies)
+        return out
     out3 = {u.variable.name: {d.name for d in u.dependencies} for u in md3.outputs}
-    for scalar, deps in out2:
-        base = scalar.split("[")[0]
-        # FMI 3.0 lists whole arrays: the union over the elements (providesPerElementDependencies = false).
-        assert {d.split("[")[0] for d in deps} <= out3[base], scalar
-    inputs2 = {d.name.split("[")[0] for u in md2.outputs for d in u.dependencies if d.causality == "input"}
-    assert set().union(*out3.values()) == inputs2  # nothing more either
+    assert out3 == as_arrays(md2.outputs)
+    der3 = {u.variable.name: {d.name for d in u.dependencies} for u in md3.derivatives}
+    assert der3 == as_arrays(md2.derivatives)
+    if md2.modelExchange is not None:
+        assert md3.modelExchange.modelIdentifier == name and list(der3) == ["dq", "ddq"]
+        assert [u.variable.name for u in md3.eventIndicators] == ["singularity_indicator"]
+        assert md3.numberOfEventIndicators == md2.numberOfEventIndicators == 1
+    else:
+        assert md3.modelExchange is None and der3 == {}
 
 
 @pytest.mark.parametrize("name", FMUS)

@@ -283,6 +283,11 @@ pub trait Model: Clone + Send + 'static {
             stop: None,
         }
     }
+    /// Why the continuous time may not be set to `time` (before the last event instant:
+    /// discrete states cannot be undone), if it may not.
+    fn check_time(&self, _vars: &Vars, _time: f64) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// `Model` made object-safe, so that one FMI layer can hold any model.
@@ -309,6 +314,7 @@ pub trait DynModel {
     fn derivatives(&self, vars: &Vars, time: f64, dx: &mut [f64]) -> Result<(), String>;
     fn indicators(&self, vars: &Vars, z: &mut [f64]);
     fn event(&mut self, vars: &mut Vars, time: f64) -> EventUpdate;
+    fn check_time(&self, vars: &Vars, time: f64) -> Result<(), String>;
 }
 
 impl<M: Model> DynModel for M {
@@ -371,6 +377,9 @@ impl<M: Model> DynModel for M {
     }
     fn indicators(&self, vars: &Vars, z: &mut [f64]) {
         Model::indicators(self, vars, z)
+    }
+    fn check_time(&self, vars: &Vars, time: f64) -> Result<(), String> {
+        Model::check_time(self, vars, time)
     }
     fn event(&mut self, vars: &mut Vars, time: f64) -> EventUpdate {
         Model::event(self, vars, time)

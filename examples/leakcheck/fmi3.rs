@@ -89,7 +89,9 @@ unsafe fn stale_and_refused(f: &Fmu3, log: &Messages) {
             null_mut(),
             None,
         );
-        assert!(me.is_null());
+        // Only the plant has Model Exchange (model_exchange3.rs exercises it).
+        assert_eq!(me.is_null(), f.id != "SphericalMotor");
+        (a.fmi3FreeInstance)(me);
         let bad = (a.fmi3InstantiateCoSimulation)(
             c"x".as_ptr(),
             c"{0}".as_ptr(),

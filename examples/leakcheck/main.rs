@@ -2,7 +2,8 @@
 //! packaged FMU, dlopened like an importer does, 10,000 instantiate/free cycles and every
 //! FMU-state function, including the error paths that log, and calls through freed
 //! instance and state handles; then the same through FMI 3.0 (`fmi3.rs`) on the FMI 3.0
-//! FMUs, with the functions of what they do not provide and refused instantiations.
+//! FMUs, with the functions of what they do not provide and refused instantiations, and
+//! the plant's Model Exchange through both versions (`model_exchange.rs`, `model_exchange3.rs`).
 //!
 //!     cargo build --release --example leakcheck && valgrind ... target/release/examples/leakcheck
 
@@ -12,6 +13,7 @@ mod dl;
 mod dl3;
 mod fmi3;
 mod model_exchange;
+mod model_exchange3;
 
 use smc_fmu::fmi::fmi2::*;
 use std::ffi::{c_char, c_void};
@@ -134,6 +136,7 @@ fn main() {
         println!("{id}: {cycles} instantiate/free cycles and 200 rounds of state functions");
     }
     model_exchange::check(cycles);
+    model_exchange3::check(cycles);
     for id in dl::ALL {
         fmi3::check(id, cycles);
     }

@@ -1,8 +1,9 @@
 //! Arbitrary sequences of the exported fmi3 functions, on two instances of one model and a
 //! few FMU states, with arbitrary value references, nValues, values, times and step sizes
-//! (and freed handles). Every call returns a valid status in bounded time, no Float64 is
-//! non-finite with fmi3OK, every error is logged, every state that serializes reads back,
-//! and nothing leaks.
+//! (and freed handles), through Co-Simulation or, for the plant, Model Exchange (the first
+//! byte's high bit) with the ME functions too. Every call returns a valid status in
+//! bounded time, no Float64 is non-finite with fmi3OK, every error is logged, every state
+//! that serializes reads back, and nothing leaks.
 #![no_main]
 
 #[path = "harness.rs"]
@@ -23,9 +24,20 @@ unsafe extern "C" fn count(_: *mut c_void, _: fmi3Status, _: fmi3String, _: fmi3
     MESSAGES.fetch_add(1, Ordering::Relaxed);
 }
 
-fn instantiate(iface: &Interface, token: &std::ffi::CStr) -> fmi3Instance {
+fn instantiate(iface: &Interface, token: &std::ffi::CStr, me: bool) -> fmi3Instance {
     let c = unsafe {
-        fmi3InstantiateCoSimulation(
+        if me {
+            fmi3InstantiateModelExchange(
+                c"fuzz".as_ptr(),
+                token.as_ptr(),
+                null(),
+                0,
+                0,
+                null_mut(),
+                Some(count),
+            )
+        } else {
+            fmi3InstantiateCoSimulation(
             c"fuzz".as_ptr(),
             token.as_ptr(),
             null(),
@@ -35,10 +47,11 @@ fn instantiate(iface: &Interface, token: &std::ffi::CStr) -> fmi3Instance {
             0,
             null(),
             0,
-            null_mut(),
-            Some(count),
-            None,
-        )
+                null_mut(),
+                Some(count),
+                None,
+            )
+        }
     };
     assert!(!c.is_null(), "{} refused its own token", iface.identifier);
     c
@@ -51,6 +64,8 @@ fn status(s: fmi3Status) -> fmi3Status {
 
 struct Run<'a> {
     iface: &'static Interface,
+    /// Model Exchange instances (the plant), else Co-Simulation ones.
+    me: bool,
     token: std::ffi::CString,
     input: Input<'a>,
     instances: [fmi3Instance; 2],
@@ -352,7 +367,7 @@ impl Run<'_> {
         let mut live = !c.is_null();
         if !live {
             if self.input.flag() || self.freed.is_empty() {
-                self.instances[which] = instantiate(self.iface, &self.token);
+                self.instances[which] = instantiate(self.iface, &self.token, self.me);
                 return;
             }
             c = self.freed[self.input.byte() as usize % self.freed.len()];
@@ -362,7 +377,7 @@ impl Run<'_> {
             live = false;
         }
         self.current = which;
-        let op = self.input.byte() % 22;
+        let op = self.input.byte() % 23;
         let i = &mut self.input;
         match op {
             0 => {
@@ -393,7 +408,39 @@ impl Run<'_> {
             13 if self.steps_left > 0 => self.step(c, live),
             14..=18 => self.states(c, live, op),
             19..=21 => self.others(c, live, op),
+            22 => self.model_exchange(c, live),
             _ => {}
+        }
+    }
+
+    /// One Model Exchange call with arbitrary arguments (array sizes too).
+    fn model_exchange(&mut self, c: fmi3Instance, live: bool) {
+        let i = &mut self.input;
+        let mut x: Vec<f64> = (0..i.byte() % 8).map(|_| i.real()).collect();
+        let (n, t, which) = (x.len(), i.real(), i.byte() % 12);
+        let p = x.as_mut_ptr();
+        let (mut f, mut next, mut count) = ([7u8; 5], 0.0, 0usize);
+        let [a, b, c2, d, e] = f.each_mut().map(|v| v as *mut u8);
+        let s = match which {
+            0 => self.call(c, live, |c| unsafe { fmi3SetTime(c, t) }),
+            1 => self.call(c, live, |c| unsafe { fmi3SetContinuousStates(c, p, n) }),
+            2 => self.call(c, live, |c| unsafe { fmi3GetContinuousStateDerivatives(c, p, n) }),
+            3 => self.call(c, live, |c| unsafe { fmi3GetEventIndicators(c, p, n) }),
+            4 => self.call(c, live, |c| unsafe { fmi3GetContinuousStates(c, p, n) }),
+            5 => self.call(c, live, |c| unsafe { fmi3GetNominalsOfContinuousStates(c, p, n) }),
+            6 => self.call(c, live, |c| unsafe { fmi3EnterEventMode(c) }),
+            7 => self.call(c, live, |c| unsafe { fmi3UpdateDiscreteStates(c, a, b, c2, d, e, &mut next) }),
+            8 => self.call(c, live, |c| unsafe { fmi3EnterContinuousTimeMode(c) }),
+            9 => self.call(c, live, |c| unsafe { fmi3GetNumberOfContinuousStates(c, &mut count) }),
+            10 => self.call(c, live, |c| unsafe { fmi3GetNumberOfEventIndicators(c, &mut count) }),
+            _ => self.call(c, live, |c| unsafe { fmi3CompletedIntegratorStep(c, 1, a, b) }),
+        };
+        if s == fmi3OK && (2..=5).contains(&which) {
+            assert!(x.iter().all(|v| v.is_finite()), "ME call {which} OK with {x:?}");
+        }
+        if s <= fmi3Warning && which == 7 {
+            assert!(f.iter().all(|v| *v <= 1), "fmi3UpdateDiscreteStates flags {f:?}");
+            assert!(f[4] == 0 || next.is_finite(), "next event time {next}");
         }
     }
 }
@@ -405,9 +452,12 @@ fuzz_target!(|data: &[u8]| {
     let info = model(k);
     let iface = interface::by_identifier(info.identifier).unwrap();
     let token = std::ffi::CString::new(info.guid).unwrap();
-    let first = instantiate(iface, &token);
+    // The high bit asks for Model Exchange where the model has it (the plant).
+    let me = k & 0x80 != 0 && info.model_exchange;
+    let first = instantiate(iface, &token, me);
     let mut run = Run {
         iface,
+        me,
         token,
         input: Input(rest),
         instances: [first, null_mut()],

@@ -307,6 +307,9 @@ impl Model for SphericalMotor {
     fn event(&mut self, vars: &mut Vars, time: f64) -> EventUpdate {
         self.update_discrete(vars, time)
     }
+    fn check_time(&self, vars: &Vars, time: f64) -> Result<(), String> {
+        self.check_not_before_held(vars, time)
+    }
 }
 
 #[cfg(test)]

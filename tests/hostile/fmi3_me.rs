@@ -382,6 +382,7 @@ pub fn wrong_interface_null_arrays_sizes_and_values() {
             format!("indicator {z:?} and its variable {v:?}: {r} {g}")
         });
     }
+    unsafe { ahead_and_back(&f) };
     // The controllers have no Model Exchange.
     for id in &ALL[1..] {
         let g = Fmu3::load(id);
@@ -398,4 +399,50 @@ pub fn wrong_interface_null_arrays_sizes_and_values() {
             )
         });
     }
+}
+
+/// A solver may set the time ahead of the next time event (the held disturbance stays the
+/// last event's): the FMU state taken there restores. Going back before the last event
+/// update's hold interval is refused (found by fuzzing: such a state did not restore).
+unsafe fn ahead_and_back(f: &Fmu3) {
+    let a = &f.api;
+    let (mut b, mut t) = (0u8, 0.0);
+    let bp = &mut b as *mut u8;
+    let i = in_me_phase(f, M::ContinuousTime);
+    let ahead = (a.fmi3SetTime)(i.c, 1.0);
+    let mut s = null_mut();
+    let (g, mut n) = ((a.fmi3GetFMUState)(i.c, &mut s), 0);
+    let z = (a.fmi3SerializedFMUStateSize)(i.c, s, &mut n);
+    let mut buf = vec![0u8; n];
+    let w = (a.fmi3SerializeFMUState)(i.c, s, buf.as_mut_ptr(), n);
+    let mut back = null_mut();
+    let r = (a.fmi3DeserializeFMUState)(i.c, buf.as_ptr(), n, &mut back);
+    let set = (a.fmi3SetFMUState)(i.c, back);
+    check(
+        [ahead, g, z, w, r, set] == [fmi3OK; 6] && i.errors().is_empty(),
+        || {
+            format!(
+                "a state ahead of the time event: {ahead} {g} {z} {w} {r} {set} {:?}",
+                i.errors()
+            )
+        },
+    );
+    let i = in_me_phase(f, M::ContinuousTime);
+    let steps = [
+        (a.fmi3SetTime)(i.c, 0.5),
+        (a.fmi3EnterEventMode)(i.c),
+        (a.fmi3UpdateDiscreteStates)(i.c, bp, bp, bp, bp, bp, &mut t),
+        (a.fmi3EnterContinuousTimeMode)(i.c),
+    ];
+    let early = (a.fmi3SetTime)(i.c, 0.1);
+    let said = i
+        .errors()
+        .first()
+        .is_some_and(|e| e.contains("cannot go back"));
+    check(steps == [fmi3OK; 4] && early == fmi3Error && said, || {
+        format!(
+            "time set back before the last event: {steps:?} {early} {:?}",
+            i.errors()
+        )
+    });
 }

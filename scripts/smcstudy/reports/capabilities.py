@@ -34,6 +34,22 @@ def fmus():
             yield m, version, FMU_DIR / sub / f"{m}.fmu"
 
 
+def states(md, version):
+    """The number of continuous states: FMI 2.0 lists scalars, FMI 3.0 arrays."""
+    structure = md.find("ModelStructure")
+    if version == "2.0":
+        return len(structure.find("Derivatives"))
+    sizes = {v.get("valueReference"): int(v.find("Dimension").get("start")) if v.find("Dimension") is not None else 1
+             for v in md.find("ModelVariables")}
+    return sum(sizes[d.get("valueReference")] for d in structure.findall("ContinuousStateDerivative"))
+
+
+def indicators(md, version):
+    if version == "2.0":
+        return int(md.get("numberOfEventIndicators"))
+    return len(md.find("ModelStructure").findall("EventIndicator"))
+
+
 def row(model, version, path):
     with zipfile.ZipFile(path) as z:
         md = ET.fromstring(z.read("modelDescription.xml"))
@@ -43,8 +59,7 @@ def row(model, version, path):
         raise ValueError(f"{path}: expected an FMI {version} FMU")
     interfaces = "Co-Simulation"
     if md.find("ModelExchange") is not None:
-        states = len(md.find("ModelStructure").find("Derivatives"))
-        interfaces = (f"Model Exchange ({states} states, {md.get('numberOfEventIndicators')} event indicator, "
+        interfaces = (f"Model Exchange ({states(md, version)} states, {indicators(md, version)} event indicator, "
                       f"time events) and Co-Simulation")
     true = [f for f in FLAGS[version] if cs.get(f) == "true"]
     false = [f for f in FLAGS[version] if cs.get(f, "false") == "false"]

@@ -67,6 +67,9 @@ impl Instance {
         if !t.is_finite() {
             return self.error(func, &format!("time = {t} is not a finite number"));
         }
+        if let Err(e) = self.model.check_time(&self.vars, t) {
+            return self.error(func, &format!("time = {t}: {e}"));
+        }
         // Past the next time event the held discrete states stay those before it, as a
         // solver probing beyond the event (and then interpolating back) expects.
         self.time = t;

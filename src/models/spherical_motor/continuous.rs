@@ -42,8 +42,7 @@ pub(super) fn event_beta_from(flag: f64, beta: f64) -> Result<Option<f64>, Strin
 impl SphericalMotor {
     /// The event data (held interval, beta at the last event) exist only in an instance
     /// whose event updates an outside solver makes, after initialization; the held
-    /// interval is that of the state's time or the one before (a time event not yet
-    /// handled).
+    /// interval is not later than that of the state's time.
     pub(super) fn check_event_data(&self, vars: &Vars, at: &Restoring) -> Result<(), String> {
         let has = self.held.is_some() || self.event_beta.is_some();
         if has && !(at.continuous && at.initialized) {
@@ -54,11 +53,18 @@ impl SphericalMotor {
             };
             return Err(format!("it holds Model Exchange event data (held disturbance interval {:?}, beta at the last event {:?}), which no instance has {why}", self.held, self.event_beta));
         }
-        if let Some(k) = self.held {
-            let now = disturbance(vars).interval(at.time);
-            if k > now || now - k > 1 {
-                return Err(format!("its held disturbance interval {k} is neither that of its time {} ({now}) nor the one before", at.time));
-            }
+        self.check_not_before_held(vars, at.time)
+            .map_err(|e| format!("at its time {}: {e}", at.time))
+    }
+
+    /// The held disturbance interval is never later than the one containing the time: an
+    /// event update holds the interval of its instant, and time may not go back before
+    /// that instant (it may run ahead of the next time event: a solver probing there).
+    pub(super) fn check_not_before_held(&self, vars: &Vars, time: f64) -> Result<(), String> {
+        let Some(k) = self.held else { return Ok(()) };
+        let now = disturbance(vars).interval(time);
+        if k > now {
+            return Err(format!("the held disturbance interval {k} is later than that of the time ({now}): time cannot go back before the last event update"));
         }
         Ok(())
     }
