@@ -146,12 +146,9 @@ def test_the_singularity_is_an_event_that_ends_the_simulation(plant_fmu):
     assert any("terminateSimulation" in t and "singular" in t for t in texts), texts
 
 
-@pytest.mark.parametrize("solver", ["CVode", "Euler"])
-def test_model_exchange_stops_where_co_simulation_stops(plant_fmu, solver):
-    """From beta = 0.0505 at -1 rad/s (output every 1 ms): CVode locates the indicator's
-    root; fmpy's Euler only sees its sign change at a step. Both stop where the
-    Co-Simulation plant's step is discarded (its last good time), not at the stop time."""
-    start = {"q0[2]": 0.0505, "dq0[2]": -1.0}
+def co_simulation_stop(plant_fmu, start):
+    """Where the Co-Simulation plant, stepped at 1 ms from `start`, stops (the last good
+    time of its discarded step)."""
     cs = Slave(plant_fmu).start(start)
     t = 0.0
     try:
@@ -160,8 +157,18 @@ def test_model_exchange_stops_where_co_simulation_stops(plant_fmu, solver):
             t += 1e-3
     except FMICallException as e:
         assert e.status == fmi2Discard
-    cs_stop = cs.fmu.getRealStatus(fmi2LastSuccessfulTime)
+    stop = cs.fmu.getRealStatus(fmi2LastSuccessfulTime)
     cs.close()
+    return stop
+
+
+@pytest.mark.parametrize("solver", ["CVode", "Euler"])
+def test_model_exchange_stops_where_co_simulation_stops(plant_fmu, solver):
+    """From beta = 0.0505 at -1 rad/s (output every 1 ms): CVode locates the indicator's
+    root; fmpy's Euler only sees its sign change at a step. Both stop where the
+    Co-Simulation plant's step is discarded (its last good time), not at the stop time."""
+    start = {"q0[2]": 0.0505, "dq0[2]": -1.0}
+    cs_stop = co_simulation_stop(plant_fmu, start)
     messages = []
     r = simulate_fmu(str(plant_fmu), fmi_type="ModelExchange", solver=solver, stop_time=0.2,
                      output_interval=1e-3, step_size=1e-4, start_values=start, output=Q,

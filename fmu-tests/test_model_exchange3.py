@@ -7,15 +7,13 @@ state event that ends the run where Co-Simulation stops."""
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import fmi2Discard, fmi2LastSuccessfulTime
 
 import plant_reference as ref
 from conftest import HERE
 from make_reference import PLANT_RUN
-from smcstudy.core.slave import Slave, vec
-from test_model_exchange import (CVODE_RATE_TOL, CVODE_RTOL, CVODE_TOL, Q, DQ, at, co_simulation,
-                                 run_me, torque_input)
+from smcstudy.core.slave import vec
+from test_model_exchange import (CVODE_RATE_TOL, CVODE_RTOL, CVODE_TOL, DQ, Q, at, co_simulation,
+                                 co_simulation_stop, run_me, torque_input)
 
 
 @pytest.fixture(scope="module")
@@ -101,16 +99,7 @@ def test_the_hold_boundaries_are_time_events_in_fmi3_too(plant3):
 def test_fmi3_model_exchange_stops_where_co_simulation_stops(plant_fmu, plant3, solver):
     """From beta = 0.0505 at -1 rad/s: the FMI 3.0 ME run ends within 1e-3 s of the FMI 2.0
     Co-Simulation plant's last good time, with the singularity logged."""
-    cs = Slave(plant_fmu).start({"q0[2]": 0.0505, "dq0[2]": -1.0})
-    t = 0.0
-    try:
-        while t < 0.2:
-            cs.fmu.doStep(t, 1e-3)
-            t += 1e-3
-    except FMICallException as e:
-        assert e.status == fmi2Discard
-    cs_stop = cs.fmu.getRealStatus(fmi2LastSuccessfulTime)
-    cs.close()
+    cs_stop = co_simulation_stop(plant_fmu, {"q0[2]": 0.0505, "dq0[2]": -1.0})
     messages = []
     r = simulate_fmu(str(plant3), fmi_type="ModelExchange", solver=solver, stop_time=0.2, output_interval=1e-3,
                      step_size=1e-4, start_values={"q0": [0.0, 0.0505, 0.0], "dq0": [0.0, -1.0, 0.0]},

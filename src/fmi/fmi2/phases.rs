@@ -103,7 +103,8 @@ pub mod me {
         ContinuousTimeMode,
     ];
     pub const TERMINATE: &[Phase] = &[EventMode, ContinuousTimeMode, StepFailed];
-    /// fmi2SetTime: Continuous-Time Mode only (Event Mode too for an FMU without
+    /// fmi2SetTime (and FMI 3.0's fmi3SetContinuousStates, fmi3CompletedIntegratorStep):
+    /// Continuous-Time Mode only (Event Mode too for an FMU without
     /// continuous states, which this Model Exchange FMU is not).
     pub const SET_TIME: &[Phase] = &[ContinuousTimeMode];
     pub const CONTINUOUS_TIME: &[Phase] = &[ContinuousTimeMode];
@@ -111,6 +112,7 @@ pub mod me {
     pub const EVENT: &[Phase] = &[EventMode];
     /// States, derivatives and event indicators.
     pub const EVALUATE: &[Phase] = GET;
+    /// The nominals (and FMI 3.0's numbers of states and event indicators).
     pub const NOMINALS: &[Phase] = &[
         Instantiated,
         InitializationMode,

@@ -90,51 +90,15 @@ pub static RULES: Rules = CO_SIMULATION;
 /// getting values, FMU states, fmi3Terminate and fmi3Reset remain.
 pub mod me {
     use super::*;
+    // FMI 3.0's Model Exchange states allow the same calls as FMI 2.0's, but for
+    // fmi3EnterEventMode (below).
+    pub use crate::fmi::fmi2::phases::me::{
+        ANY_BUT_FATAL, CONTINUOUS_TIME, EVALUATE, EVENT, GET, NOMINALS as STRUCTURE, SET, TERMINATE,
+    };
 
-    pub const ANY_BUT_FATAL: &[Phase] = &[
-        Instantiated,
-        InitializationMode,
-        EventMode,
-        ContinuousTimeMode,
-        StepFailed,
-        Terminated,
-        Error,
-    ];
-    pub const GET: &[Phase] = &[
-        InitializationMode,
-        EventMode,
-        ContinuousTimeMode,
-        StepFailed,
-        Terminated,
-        Error,
-    ];
-    /// Parameters and start values before, inputs and states after initialization (the
-    /// instance checks which variable may be set in which mode).
-    pub const SET: &[Phase] = &[
-        Instantiated,
-        InitializationMode,
-        EventMode,
-        ContinuousTimeMode,
-    ];
-    pub const TERMINATE: &[Phase] = &[EventMode, ContinuousTimeMode, StepFailed];
-    /// fmi3SetTime, fmi3SetContinuousStates, fmi3CompletedIntegratorStep.
-    pub const CONTINUOUS_TIME: &[Phase] = &[ContinuousTimeMode];
     /// From Continuous-Time Mode (FMI 2.0 allows Event Mode too; FMI 3.0 does not).
-    pub const ENTER_EVENT: &[Phase] = &[ContinuousTimeMode];
-    /// fmi3UpdateDiscreteStates, fmi3EnterContinuousTimeMode.
-    pub const EVENT: &[Phase] = &[EventMode];
-    /// States, derivatives and event indicators.
-    pub const EVALUATE: &[Phase] = GET;
-    /// The nominals and the numbers of states and event indicators: fixed by the model.
-    pub const STRUCTURE: &[Phase] = &[
-        Instantiated,
-        InitializationMode,
-        EventMode,
-        ContinuousTimeMode,
-        StepFailed,
-        Terminated,
-        Error,
-    ];
+    pub const ENTER_EVENT: &[Phase] = CONTINUOUS_TIME;
+    /// The variable-dependency queries: whenever the model structure is fixed.
     pub const DEPENDENCIES: &[Phase] = &[
         Instantiated,
         InitializationMode,

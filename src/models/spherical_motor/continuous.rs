@@ -145,7 +145,9 @@ impl SphericalMotor {
     /// compares the signs at its steps sees the crossing too.
     pub(super) fn singularity_indicator(&self, z: &mut [f64]) {
         let s = self.q[1].sin();
-        let side = self.event_beta.map_or(s, f64::sin).signum();
+        // unwrap_or, not map_or(s, sin): the optimizer may evaluate sin on the payload of
+        // None (an undefined value, which valgrind reports) before selecting.
+        let side = self.event_beta.unwrap_or(self.q[1]).sin().signum();
         z[0] = side * s - EVENT_THRESHOLD;
     }
 
