@@ -324,7 +324,6 @@ impl Instance {
         }
     }
 
-    /// The call is part of the API but this FMU does not provide it (its flag is false).
     /// Refuses a function of the other interface type than the instance's (a step on a
     /// Model Exchange instance, derivatives of a Co-Simulation one).
     pub fn require_interface(&mut self, func: &str, model_exchange: bool) -> Check {
@@ -342,6 +341,7 @@ impl Instance {
         ))
     }
 
+    /// The call is part of the API but this FMU does not provide it (its flag is false).
     pub fn unsupported(&mut self, func: &str, allowed: &[Phase], what: &str) -> Status {
         if let Err(s) = self.begin(func, allowed) {
             return s;

@@ -14,29 +14,8 @@ use std::ptr::{null, null_mut};
 const NX: usize = 6;
 const NZ: usize = 1;
 
-/// The states of the ME state machine this FMU can reach. `Stopping` is Event Mode after
-/// an event update that set terminateSimulation; `Failed` is where an fmi3Error leaves it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum MePhase {
-    Instantiated,
-    Initialization,
-    Event,
-    ContinuousTime,
-    Stopping,
-    Terminated,
-    Failed,
-}
+use crate::model_exchange::{MePhase, ME_PHASES};
 use MePhase as M;
-
-const ME_PHASES: [MePhase; 7] = [
-    M::Instantiated,
-    M::Initialization,
-    M::Event,
-    M::ContinuousTime,
-    M::Stopping,
-    M::Terminated,
-    M::Failed,
-];
 
 /// A fresh FMI 3.0 ME instance of the plant brought into `phase`.
 fn in_me_phase(f: &Fmu3, phase: MePhase) -> Inst3<'_> {

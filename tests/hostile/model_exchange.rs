@@ -12,8 +12,9 @@ use std::ptr::{null, null_mut};
 const NX: usize = 6;
 const NZ: usize = 1;
 
-/// The states of the ME state machine this FMU can reach. `Stopping` is Event Mode after
-/// an event update that set terminateSimulation.
+/// The states of the ME state machine this FMU can reach (FMI 2.0 and 3.0 alike).
+/// `Stopping` is Event Mode after an event update that set terminateSimulation; `Failed`
+/// is where an error leaves the instance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MePhase {
     Instantiated,
@@ -26,7 +27,7 @@ pub enum MePhase {
 }
 use MePhase as M;
 
-const ME_PHASES: [MePhase; 7] = [
+pub const ME_PHASES: [MePhase; 7] = [
     M::Instantiated,
     M::Initialization,
     M::Event,

@@ -2,8 +2,8 @@
 //! signature, over the same `Instance` as FMI 2.0 with FMI 3.0's rules (`phases`). Every
 //! FMU provides Co-Simulation, the plant Model Exchange too (`me.rs`); Scheduled Execution,
 //! Co-Simulation's Event Mode, clocks and intermediate update are declared false and their
-//! functions return fmi3Error with a logged reason (`unsupported.rs`). Variables are FMI 3.0 arrays where the source has
-//! structured arrays (`interface`).
+//! functions return fmi3Error with a logged reason (`unsupported.rs`). Variables are FMI
+//! 3.0 arrays where the source has structured arrays (`interface`).
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
