@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# Creates .venv with the Python packages of fmu-tests/requirements.txt (once; again when the
-# requirements change). Sourced by the other scripts.
+# Creates .venv with the Python packages of fmu-tests/requirements.txt, every one at the version
+# of fmu-tests/constraints.txt (once; again when either changes). Sourced by the other scripts.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$root/.venv"
 req="$root/fmu-tests/requirements.txt"
+constraints="$root/fmu-tests/constraints.txt"
 stamp="$venv/.requirements"
-if [ ! -x "$venv/bin/python" ] || ! cmp -s "$req" "$stamp"; then
+if [ ! -x "$venv/bin/python" ] || ! cat "$req" "$constraints" | cmp -s - "$stamp"; then
   echo "== setting up the Python environment in .venv"
   python3 -m venv "$venv"
   "$venv/bin/python" -m pip install --quiet --upgrade pip
   "$venv/bin/python" -m pip install --quiet -r "$req"
-  cp "$req" "$stamp"
+  cat "$req" "$constraints" >"$stamp"
 fi
 PY="$venv/bin/python"
 export PY

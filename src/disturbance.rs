@@ -2,6 +2,7 @@
 //! constant Gaussian noise (held), or a band-limited multisine (smooth, analytic in time),
 //! both reproducible from a seed with splitmix64 and independent of the communication step.
 
+use crate::math::Portable;
 use nalgebra::Vector3;
 
 const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -25,7 +26,7 @@ pub fn normal(seed: u64, k: u64, axis: u64) -> f64 {
     let j = k.wrapping_mul(3).wrapping_add(axis);
     let u1 = uniform(seed, j.wrapping_mul(2));
     let u2 = uniform(seed, j.wrapping_mul(2).wrapping_add(1));
-    (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    (-2.0 * (1.0 - u1).ln_p()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos_p()
 }
 
 /// The largest t / T at which hold boundaries are still resolved: below 2^40 the spacing
@@ -173,7 +174,7 @@ impl Multisine {
     pub fn at(&self, t: f64) -> Vector3<f64> {
         Vector3::from_fn(|axis, _| {
             let sum: f64 = (0..COMPONENTS)
-                .map(|j| (self.w[axis][j] * t + self.phase[axis][j]).sin())
+                .map(|j| (self.w[axis][j] * t + self.phase[axis][j]).sin_p())
                 .sum();
             self.amplitude * sum
         })
@@ -189,8 +190,8 @@ impl Multisine {
         };
         for axis in 0..3 {
             for j in 0..COMPONENTS {
-                p.now[axis][j] = (self.w[axis][j] * t + self.phase[axis][j]).sin_cos();
-                p.turn[axis][j] = (self.w[axis][j] * dt).sin_cos();
+                p.now[axis][j] = (self.w[axis][j] * t + self.phase[axis][j]).sin_cos_p();
+                p.turn[axis][j] = (self.w[axis][j] * dt).sin_cos_p();
             }
         }
         p

@@ -2,6 +2,7 @@
 //! H(q) q'' + B(q) v1 + C(q) v2 = tau, kinetic energy and forward kinematics. Shared by the
 //! plant and by the controllers' model-based (equivalent) term.
 
+use crate::math::Portable;
 use nalgebra::{Matrix3, Vector3};
 
 /// |sin beta| below which H is treated as singular.
@@ -28,7 +29,7 @@ impl std::fmt::Display for Singular {
             None => write!(
                 f,
                 "the Euler angles are singular: |sin(beta)| = {:e} < {:e} at beta = {} rad",
-                self.beta.sin().abs(),
+                self.beta.sin_p().abs(),
                 SINGULARITY_THRESHOLD,
                 self.beta
             ),
@@ -43,7 +44,7 @@ impl std::fmt::Display for Singular {
 
 /// Inertia matrix H(q); only beta enters.
 pub fn mass_matrix(m: Inertia, beta: f64) -> Matrix3<f64> {
-    let (s, c) = beta.sin_cos();
+    let (s, c) = beta.sin_cos_p();
     Matrix3::new(
         m.ia * s * s + m.ic * c * c,
         0.0,
@@ -59,7 +60,7 @@ pub fn mass_matrix(m: Inertia, beta: f64) -> Matrix3<f64> {
 
 /// Coriolis matrix B(q), multiplying v1 = [a'b', a'g', b'g'].
 pub fn coriolis_matrix(m: Inertia, beta: f64) -> Matrix3<f64> {
-    let (s, c) = beta.sin_cos();
+    let (s, c) = beta.sin_cos_p();
     Matrix3::new(
         2.0 * (m.ia - m.ic) * s * c,
         0.0,
@@ -75,7 +76,7 @@ pub fn coriolis_matrix(m: Inertia, beta: f64) -> Matrix3<f64> {
 
 /// Centrifugal matrix C(q), multiplying v2 = [a'^2, b'^2, g'^2].
 pub fn centrifugal_matrix(m: Inertia, beta: f64) -> Matrix3<f64> {
-    let (s, c) = beta.sin_cos();
+    let (s, c) = beta.sin_cos_p();
     Matrix3::new(
         0.0,
         0.0,
@@ -91,7 +92,7 @@ pub fn centrifugal_matrix(m: Inertia, beta: f64) -> Matrix3<f64> {
 
 /// B(q) v1 + C(q) v2, written out: the matrices are sparse and this runs in every RK4 stage.
 pub fn velocity_terms(m: Inertia, beta: f64, dq: &Vector3<f64>) -> Vector3<f64> {
-    let (s, c) = beta.sin_cos();
+    let (s, c) = beta.sin_cos_p();
     velocity_terms_sc(m, s, c, dq)
 }
 
@@ -102,7 +103,7 @@ pub fn inverse_dynamics(
     ddq: &Vector3<f64>,
     dq: &Vector3<f64>,
 ) -> Vector3<f64> {
-    let (s, c) = beta.sin_cos();
+    let (s, c) = beta.sin_cos_p();
     let h13 = m.ic * c;
     let h_ddq = Vector3::new(
         (m.ia * s * s + m.ic * c * c) * ddq[0] + h13 * ddq[2],
@@ -165,7 +166,7 @@ pub fn acceleration(
     dq: &Vector3<f64>,
     tau: &Vector3<f64>,
 ) -> Result<Vector3<f64>, Singular> {
-    let (s, c) = q[1].sin_cos();
+    let (s, c) = q[1].sin_cos_p();
     acceleration_sc(&m.into(), q[1], s, c, dq, tau)
 }
 
@@ -264,12 +265,12 @@ pub fn sin_cos_nudged(s: f64, c: f64, d: f64) -> (f64, f64) {
 #[cold]
 #[inline(never)]
 fn sin_cos_far(x: f64) -> (f64, f64) {
-    x.sin_cos()
+    x.sin_cos_p()
 }
 
 /// Kinetic energy T = 1/2 Ia (b'^2 + a'^2 sin^2 b) + 1/2 Ic (g' + a' cos b)^2.
 pub fn kinetic_energy(m: Inertia, q: &Vector3<f64>, dq: &Vector3<f64>) -> f64 {
-    let (s, c) = q[1].sin_cos();
+    let (s, c) = q[1].sin_cos_p();
     kinetic_energy_sc(m, s, c, dq)
 }
 
@@ -280,7 +281,7 @@ pub fn kinetic_energy_sc(m: Inertia, s: f64, c: f64, dq: &Vector3<f64>) -> f64 {
 
 /// Forward kinematics R = Rz(alpha) Ry(beta) Rz(gamma).
 pub fn rotation(q: &Vector3<f64>) -> Matrix3<f64> {
-    rotation_sc(q.map(f64::sin_cos).into())
+    rotation_sc(q.map(Portable::sin_cos_p).into())
 }
 
 /// `rotation` from the (sin, cos) of alpha, beta, gamma: the product written out.
@@ -321,7 +322,7 @@ mod tests {
                 eig.iter().all(|&l| l > 0.0),
                 "beta {beta}: eigenvalues {eig}"
             );
-            let det = M.ia * M.ia * M.ic * beta.sin().powi(2);
+            let det = M.ia * M.ia * M.ic * beta.sin_p().powi(2);
             assert!((h.determinant() - det).abs() < 1e-15);
         }
     }
@@ -388,10 +389,10 @@ mod tests {
     fn shifted_sin_cos_equals_sin_cos() {
         for k in -50..=50 {
             let beta = 0.7 + k as f64 * 0.13;
-            let (s, c) = beta.sin_cos();
+            let (s, c) = beta.sin_cos_p();
             for d in [0.0, 1e-9, -3e-5, 1e-4, 0.004, -0.0099, 0.02, -0.5] {
                 let (s2, c2) = sin_cos_shifted(beta, s, c, d);
-                let (s3, c3) = (beta + d).sin_cos();
+                let (s3, c3) = (beta + d).sin_cos_p();
                 assert!(
                     (s2 - s3).abs() < 1e-15 && (c2 - c3).abs() < 1e-15,
                     "beta {beta} d {d}"
@@ -427,8 +428,8 @@ mod tests {
     fn rotation_is_zyz() {
         let q = Vector3::new(0.4, 1.1, -0.3);
         let r = rotation(&q);
-        let (sa, ca) = q[0].sin_cos();
-        let (sb, cb) = q[1].sin_cos();
+        let (sa, ca) = q[0].sin_cos_p();
+        let (sb, cb) = q[1].sin_cos_p();
         // The shaft (third column) of Rz Ry Rz depends on alpha and beta only.
         assert!((r.column(2) - Vector3::new(ca * sb, sa * sb, cb)).norm() < 1e-15);
         assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-14);

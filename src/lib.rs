@@ -11,6 +11,7 @@ pub mod disturbance;
 pub mod dynamics;
 pub mod fmi;
 pub mod fuzzy;
+pub mod math;
 pub mod model;
 pub mod models;
 

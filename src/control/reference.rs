@@ -1,5 +1,6 @@
 //! Reference trajectories: external (from inputs), step, and sine.
 
+use crate::math::Portable;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -46,7 +47,7 @@ impl Generator {
                 frequency,
             } => {
                 let w = 2.0 * PI * frequency;
-                let (s, c) = (w * t).sin_cos();
+                let (s, c) = (w * t).sin_cos_p();
                 Reference {
                     q: offset + amplitude * s,
                     dq: amplitude * (w * c),

@@ -1,6 +1,7 @@
 //! The plant: a 3-DOF spherical motor (docs/spec.md section 2), integrated with classic RK4 over
 //! substeps no longer than `max_substep`, torque held over the communication step.
 
+use crate::math::Portable;
 mod continuous;
 mod substep;
 
@@ -147,7 +148,7 @@ impl Model for SphericalMotor {
     fn update_deferred(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
         let m = inertia(vars);
         // One sin_cos per angle for R, the energy and the accelerations.
-        let trig: [(f64, f64); 3] = self.q.map(f64::sin_cos).into();
+        let trig: [(f64, f64); 3] = self.q.map(Portable::sin_cos_p).into();
         let (sb, cb) = trig[1];
         let r = dynamics::rotation_sc(trig);
         for (i, row) in v::R.iter().enumerate() {
@@ -408,7 +409,7 @@ mod tests {
             }
             r => panic!("expected a stop, got {r:?}"),
         }
-        assert!(m.q[1].sin().abs() >= 1e-6);
+        assert!(m.q[1].sin_p().abs() >= 1e-6);
     }
 
     #[test]

@@ -4,8 +4,16 @@ Chattering is the torque's content above CHATTER_CUTOFF: the part of the torque 
 task of this study needs. The band-limited disturbance (2 Hz) and the step's smooth
 response have no power there, so a controller that applies exactly the torque the task
 needs (the ComputedTorque yardstick) scores near zero. It is measured apart in the step's
-transient [0, STEP_WINDOW) and in the steady state [STEP_WINDOW, end], each window
-filtered on its own so the step does not leak into the steady state."""
+transient [0, STEP_WINDOW) and in the steady state [STEP_WINDOW, end]: the whole record is
+filtered once and the filtered torque cut to each window afterwards (a window filtered on
+its own would put its edges' transients into the band; the band-limited disturbance alone
+scored 1.68e-4 N.m that way, against 1.9e-5 filtered whole: docs/spec.md, the metrics).
+
+Sums are math.fsum (exactly rounded, so independent of NumPy's SIMD summation order), and a
+row is written at SIGNIFICANT digits (resolved()): the same run gives the same bytes on any
+x86_64 CPU, whatever the libraries' CPU dispatch does to the last bits."""
+
+import math
 
 import numpy as np
 from scipy import signal
@@ -20,6 +28,10 @@ CHATTER_ORDER = 4
 # Tracking: every axis within TRACK_TOL of the target over the last TRACK_WINDOW seconds.
 TRACK_TOL = 0.05
 TRACK_WINDOW = 1.0
+# Significant digits of every metric in a results table: the last bits of the filter's
+# coefficients and initial state depend on the CPU's code paths (about 1e-13 relative was
+# seen between two CPUs); 5 digits resolve every comparison the study makes.
+SIGNIFICANT = 5
 
 
 def rise_time(t, y, y0, y1, lo=0.1, hi=0.9):
@@ -39,14 +51,40 @@ def highpass(x, dt, cutoff=CHATTER_CUTOFF):
     return signal.sosfiltfilt(sos, np.asarray(x, dtype=float), axis=0)
 
 
+def rms(x):
+    """Root mean square of all of x, by an exactly rounded sum."""
+    x = np.asarray(x, dtype=float).ravel()
+    return math.sqrt(math.fsum(x * x) / x.size)
+
+
+def total_variation(x, dt):
+    """Total variation of x (samples along axis 0) summed over columns, per second."""
+    x = np.asarray(x, dtype=float)
+    return math.fsum(np.abs(np.diff(x, axis=0)).ravel()) / (dt * (len(x) - 1))
+
+
+def band_stats(hp, dt):
+    """(RMS [N.m], total variation rate [N.m/s]) of an already high-passed torque: the RMS
+    over samples and axes (root of the axes' mean square), the total variation summed over
+    the axes and divided by the window's length."""
+    return rms(hp), total_variation(hp, dt)
+
+
 def chattering(tau, dt, cutoff=CHATTER_CUTOFF):
-    """(RMS [N.m], total variation rate [N.m/s]) of tau's content above `cutoff`: the RMS
-    is over samples and axes (root of the axes' mean square), the total variation summed
-    over the axes and divided by the window's length."""
-    hp = highpass(tau, dt, cutoff)
-    rms = float(np.sqrt(np.mean(hp ** 2)))
-    tv = float(np.sum(np.abs(np.diff(hp, axis=0))) / (dt * (len(hp) - 1)))
-    return rms, tv
+    """band_stats of tau's content above `cutoff`, tau filtered as one record."""
+    return band_stats(highpass(tau, dt, cutoff), dt)
+
+
+def resolved(value):
+    """`value` at SIGNIFICANT digits (decimal rounding of its shortest repr: exact and the
+    same everywhere); nan and non-floats as they are."""
+    if isinstance(value, float) and math.isfinite(value):
+        return float(f"{value:.{SIGNIFICANT}g}")
+    return value
+
+
+def resolved_row(row):
+    return {k: resolved(v) for k, v in row.items()}
 
 
 def hf_rms(x, dt, cutoff=CHATTER_CUTOFF, segment=1.0):
@@ -80,21 +118,30 @@ def compute(r, target, settle_from=STEP_WINDOW):
     overshoot = [max(0.0, float(np.max((q[early, i] - target[i]) * np.sign(step[i])))) / abs(step[i]) * 100
                  for i in range(3)]
     late = ~early
-    rms_late, tv_late = chattering(tau[late], dt)
-    rms_step, tv_step = chattering(tau[early], dt)
+    hp = highpass(tau, dt)  # the whole record, cut to the windows afterwards
+    rms_late, tv_late = band_stats(hp[late], dt)
+    rms_step, tv_step = band_stats(hp[early], dt)
     return {
         "rise_time_1": rise[0], "rise_time_2": rise[1], "rise_time_3": rise[2],
-        "rise_time_mean": float(np.mean(rise)),
+        "rise_time_mean": math.fsum(rise) / 3,
         "overshoot_pct": float(max(overshoot)),
-        "rms_error": float(np.sqrt(np.mean(e ** 2))),
-        "rms_error_late": float(np.sqrt(np.mean(e[late] ** 2))),
+        "rms_error": rms(e),
+        "rms_error_late": rms(e[late]),
         "peak_torque": float(np.max(np.abs(tau))),
         "chattering_rms": rms_late,
         "chattering_tv": tv_late,
         "chattering_rms_step": rms_step,
         "chattering_tv_step": tv_step,
-        "torque_tv": float(np.sum(np.abs(np.diff(tau[late], axis=0))) / (t[-1] - t[late][0])),
+        "torque_tv": math.fsum(np.abs(np.diff(tau[late], axis=0)).ravel()) / (t[-1] - t[late][0]),
     }
+
+
+def floor(tau_dist, dt, settle_from=STEP_WINDOW):
+    """The metric's floor: the chattering figures (RMS, TV; steady window) of the torque that
+    only cancels the disturbance, -tau_dist: what a law that adds no chattering scores."""
+    t = np.arange(len(tau_dist)) * dt
+    late = t >= settle_from - 1e-12
+    return band_stats(highpass(-np.asarray(tau_dist), dt)[late], dt)
 
 
 def window(late=True, stop=8.0):

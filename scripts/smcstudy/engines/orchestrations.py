@@ -149,7 +149,8 @@ def _as_float64(v):
 def build_container(controller):
     """target/fmu/<controller>_loop_container.fmu: plant and controller inside one FMI 2.0
     Co-Simulation FMU, stepped at 1 ms. It exposes the plant's parameters Ia, Ic,
-    disturbance_std, disturbance_seed, disturbance_kind and disturbance_bandwidth (plant.*), every Real parameter of the controller
+    disturbance_std, disturbance_seed, disturbance_kind, disturbance_bandwidth and the initial
+    angles q0 (plant.*: the sweep's conditioning probe moves q0), every Real parameter of the controller
     (controller.*: its gains), the loop's signals, and the controller's outputs."""
     plant_md = read_model_description(str(fmu("SphericalMotor")))
     ctrl_md = read_model_description(str(fmu(controller)))
@@ -184,7 +185,8 @@ def build_container(controller):
             md.outputs.append(Unknown(variable=v))
             md.initialUnknowns.append(Unknown(variable=v))
 
-    for n in ["Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth"]:
+    for n in ["Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth"] \
+            + vec("q0"):
         expose(plant, pv[n], "plant")
     for v in ctrl_md.modelVariables:
         if v.causality == "parameter" and v.type == "Real":

@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from smcstudy.study import computed_torque  # noqa: E402
+from smcstudy.core import conditioning  # noqa: E402
 from smcstudy.core import cosim  # noqa: E402
 from smcstudy.engines import engine_study  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
@@ -51,10 +52,33 @@ def write_trace(path, r):
         w.writerows(np.round(cosim.trace_table(r), 15).tolist())
 
 
-def closed_loop(c, pp):
+def closed_loop(c, pp, values=None):
     if c == computed_torque.NAME:
         return computed_torque.closed_loop(pp, TARGET, summary.start_values("SMC")["lambda[1]"])
-    return cosim.closed_loop(c, pp)
+    return cosim.closed_loop(c, pp, values)
+
+
+def _facts(r):
+    """(status, metrics at 5 digits, {min_sin_beta}) of a trace, as the conditioning probe reads them."""
+    m = metrics.resolved_row(metrics.compute(r, TARGET))
+    status = "ok" if metrics.tracked(r["time"], r["q"], TARGET) else "not tracked"
+    return status, m, {"min_sin_beta": metrics.resolved(float(np.min(np.abs(np.sin(r["q"][:, 1])))))}
+
+
+def measured(c, pp, values=None):
+    """A closed loop and its conditioning probe (beta's start one ulp up) -> (trace, fields):
+    the metrics at 5 digits, status (ok: tracked the step), condition, probe spread, the
+    least |sin beta| and the metric's floor (the torque that only cancels the disturbance)."""
+    r = closed_loop(c, pp, values)
+    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
+    probe = closed_loop(c, {**pp, "q0[2]": conditioning.probe_start(beta0)}, values)
+    main, again = _facts(r), _facts(probe)
+    floor_rms = metrics.resolved(metrics.floor(r["tau_dist"], r["time"][1] - r["time"][0])[0])
+    return r, {**main[1], "status": main[0], **conditioning.condition(main, again), **main[2], "floor_rms": floor_rms}
+
+
+def scored(row):
+    return row["status"] == "ok" and row["condition"] == conditioning.WELL
 
 
 def run_all():
@@ -90,8 +114,7 @@ def write_digests():
 
 def metrics_row(c, s, pp):
     """One row of metrics.csv: the closed loop of controller `c` in scenario `s`, measured."""
-    r = closed_loop(c, pp)
-    m = metrics.compute(r, TARGET)
+    r, m = measured(c, pp)
     return r, {"controller": c, "scenario": s, "chattering_compared": s in cosim.CHATTER_SCENARIOS, **m}
 
 
@@ -101,14 +124,19 @@ def write_metrics(table):
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         w.writerows(table)
-    lines = ["| controller | scenario | " + " | ".join(h for _, h, _ in metrics.COLUMNS) + " |",
-             "|---|---|" + "---|" * len(metrics.COLUMNS)]
+    lines = ["| controller | scenario | scored | " + " | ".join(h for _, h, _ in metrics.COLUMNS) + " |",
+             "|---|---|---|" + "---|" * len(metrics.COLUMNS)]
     for row in table:
         cells = [fmt.format(row[k]) if row["chattering_compared"] or k not in metrics.CHATTERING else "-"
                  for k, _, fmt in metrics.COLUMNS]
-        lines.append(f"| {row['controller']} | {row['scenario']} | " + " | ".join(cells) + " |")
+        mark = "yes" if scored(row) else f"**no: {row['status'] if row['status'] != 'ok' else row['condition']}**"
+        lines.append(f"| {row['controller']} | {row['scenario']} | {mark} | " + " | ".join(cells) + " |")
     lines += ["", "- : chattering is not compared under the held disturbance, whose rejection needs a torque that "
-              "jumps every hold interval (see the summary's yardstick line); metrics.csv keeps the values."]
+              "jumps every hold interval (see the summary's yardstick line); metrics.csv keeps the values.",
+              f"- scored: the run tracked the step (every axis within {metrics.TRACK_TOL:g} rad of the target over the "
+              f"last {metrics.TRACK_WINDOW:g} s) and is well-conditioned (its metrics move by less than "
+              f"{conditioning.PROBE_TOL:g} relative when beta starts one ulp higher, and |sin beta| stays above "
+              f"{conditioning.SINGULAR_SIN:g}). A row that is not scored is not compared."]
     md = "\n".join(lines) + "\n"
     (RESULTS / "metrics.md").write_text(md)
     return md
@@ -193,8 +221,7 @@ def phi_sweep():
     rows = []
     for phi in PHI_SWEEP:
         for s, pp in SCENARIOS.items():
-            r = cosim.closed_loop("SaturationSMC", pp, {f"phi[{i}]": phi for i in (1, 2, 3)})
-            m = metrics.compute(r, TARGET)
+            _, m = measured("SaturationSMC", pp, {f"phi[{i}]": phi for i in (1, 2, 3)})
             rows.append({"phi": phi, "scenario": s, **m})
     say(f"  boundary-layer sweep: {len(rows)} runs")
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
@@ -225,8 +252,8 @@ def k_sweep():
     """SMC's switching gain under uncertainty: what the error owes to it."""
     rows = []
     for k in K_SWEEP:
-        r = cosim.closed_loop("SMC", cosim.SCENARIOS["uncertain"], {f"K[{i}]": k for i in (1, 2, 3)})
-        rows.append({"K": k, **metrics.compute(r, TARGET)})
+        _, m = measured("SMC", cosim.SCENARIOS["uncertain"], {f"K[{i}]": k for i in (1, 2, 3)})
+        rows.append({"K": k, **m})
     say(f"  switching-gain sweep: {len(rows)} runs")
     return rows
 

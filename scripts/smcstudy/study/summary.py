@@ -121,33 +121,70 @@ def rise_claims(runs, table, target, fuzzy_eq):
     return lines
 
 
+def scored(row):
+    return row["status"] == "ok" and row["condition"] == "well-conditioned"
+
+
+def why_not(row):
+    return row["status"] if row["status"] != "ok" else row["condition"]
+
+
+def min_max(rows, key, fmt):
+    v = [r[key] for r in rows]
+    return f"{fmt.format(min(v))} to {fmt.format(max(v))}"
+
+
 def sweep_claims(sweep):
+    """The boundary-layer sweep per scenario: trends and min-max ranges over the scored runs
+    only; the others are named."""
     lines = []
     for s in cosim.CHATTER_SCENARIOS:
-        rows = sorted((r for r in sweep if r["scenario"] == s), key=lambda r: r["phi"])
-        lo, hi = rows[0], rows[-1]
-        phis = [r["phi"] for r in rows]
-        lines.append(
-            f"  Boundary-layer sweep, {s} (`boundary_layer_sweep.png`), phi = {lo['phi']:g} to {hi['phi']:g} rad/s: "
-            f"chattering RMS {monotone([r['chattering_rms'] for r in rows])} ({lo['chattering_rms']:.3g} to "
-            f"{hi['chattering_rms']:.3g} N.m), {LATE} {monotone([r['rms_error_late'] for r in rows])} "
-            f"({lo['rms_error_late']:.2e} to {hi['rms_error_late']:.2e} rad), rise time "
-            f"{monotone([r['rise_time_mean'] for r in rows])} ({lo['rise_time_mean']:.3f} to {hi['rise_time_mean']:.3f} s; "
-            f"slowest {max(r['rise_time_mean'] for r in rows):.3f} s at phi = "
-            f"{phis[int(np.argmax([r['rise_time_mean'] for r in rows]))]:g}).")
+        every = sorted((r for r in sweep if r["scenario"] == s), key=lambda r: r["phi"])
+        rows = [r for r in every if scored(r)]
+        out = [r for r in every if not scored(r)]
+        text = f"  Boundary-layer sweep, {s} (`boundary_layer_sweep.png`), phi = {every[0]['phi']:g} to " \
+               f"{every[-1]['phi']:g} rad/s: "
+        if rows:
+            slow = max(rows, key=lambda r: r["rise_time_mean"])
+            text += (f"over the {len(rows)} scored runs chattering RMS {monotone([r['chattering_rms'] for r in rows])} "
+                     f"({min_max(rows, 'chattering_rms', '{:.3g}')} N.m), {LATE} "
+                     f"{monotone([r['rms_error_late'] for r in rows])} ({min_max(rows, 'rms_error_late', '{:.2e}')} rad), "
+                     f"rise time {monotone([r['rise_time_mean'] for r in rows])} "
+                     f"({min_max(rows, 'rise_time_mean', '{:.3f}')} s; slowest at phi = {slow['phi']:g}).")
+        else:
+            text += "no run is scored."
+        if out:
+            text += " Not scored (left out of the ranges): " + ", ".join(
+                f"phi = {r['phi']:g} ({why_not(r)})" for r in out) + "."
+        lines.append(text)
     return lines
+
+
+def row_of(table, c, s):
+    return next(r for r in table if r["controller"] == c and r["scenario"] == s)
+
+
+def not_scored(table, s, laws):
+    out = [c for c in laws if not scored(row_of(table, c, s))]
+    return (" Not scored, so not compared: " + ", ".join(f"{c} ({why_not(row_of(table, c, s))})" for c in out)
+            + ".") if out else ""
 
 
 def error_claims(table, sweep, ksweep):
     C = cosim.CONTROLLERS
     err = {(c, s): pick(table, c, s, "rms_error_late") for c in C for s in cosim.SCENARIOS}
     lines = []
+    best_unc = None
     for s, paper, name in [("nominal", "PDParallelSMC", "PD-parallel"), ("uncertain", "FuzzySMC", "fuzzy")]:
-        best = min(C, key=lambda c: err[c, s])
+        ok = [c for c in C if scored(row_of(table, c, s))]
+        if not ok:
+            lines.append(f"- **Error, {s}.** No law is scored here." + not_scored(table, s, C))
+            continue
+        best = min(ok, key=lambda c: err[c, s])
+        best_unc = best if s == "uncertain" else best_unc
         lines.append(f"- **Error, {s}.** Paper: {name} best. Measured: {best} best ({LATE} = {err[best, s]:.2e} rad); "
-                     + ", ".join(f"{c} {err[c, s]:.2e}" for c in C if c != best)
-                     + f". {'Agrees' if best == paper else 'Disagrees'}.")
-    best_unc = min(C, key=lambda c: err[c, "uncertain"])
+                     + ", ".join(f"{c} {err[c, s]:.2e}" for c in ok if c != best)
+                     + f". {'Agrees' if best == paper else 'Disagrees'}." + not_scored(table, s, C))
     ks = sorted(ksweep, key=lambda r: r["K"])
     k_trend = monotone([r["rms_error_late"] for r in ks])
     lines.append(f"  Switching-gain sweep of SMC, uncertain: {LATE} "
@@ -182,15 +219,22 @@ def chattering_claims(table):
     lines = []
     for s in cosim.CHATTER_SCENARIOS:
         rms = {c: pick(table, c, s, "chattering_rms") for c in C + [Y]}
-        order = sorted(C, key=lambda c: -rms[c])
+        fl = pick(table, Y, s, "floor_rms")
+        bar = max(2 * fl, 2 * rms[Y])  # the floor, or the yardstick where there is no disturbance
+        ok = [c for c in C if scored(row_of(table, c, s))]
+        above = sorted((c for c in ok if rms[c] > bar), key=lambda c: -rms[c])
+        at = [c for c in ok if rms[c] <= bar]
+        agrees = bool(above) and above[0] == "SMC" and "SMC" in ok
         lines.append(f"- **Chattering, {s}** (tau RMS above {metrics.CHATTER_CUTOFF:g} Hz, 2-8 s). Paper: SMC chatters, "
-                     f"the attenuation methods less. Measured: " + ", ".join(f"{c} {rms[c]:.2e}" for c in order)
-                     + f" N.m. {'Agrees' if order[0] == 'SMC' else 'Disagrees'}. Yardstick {Y}: {rms[Y]:.2e} N.m, "
-                     f"{100 * rms[Y] / rms['SMC']:.2g}% of SMC's.")
-        floor = [c for c in C if rms[c] <= 2 * rms[Y]]
-        if floor:
-            lines.append(f"  {', '.join(floor)} {'is' if len(floor) == 1 else 'are'} within 2x of the yardstick here: "
-                         "at the metric's floor, not told apart from a law that adds no chattering.")
+                     f"the attenuation methods less. Measured: " + (", ".join(f"{c} {rms[c]:.2e}" for c in above) or "-")
+                     + f" N.m{'; at the floor: ' + ', '.join(at) if at else ''}. "
+                     + ("Agrees." if agrees else "Does not show it." if "SMC" in ok else "SMC is not scored here.")
+                     + f" The floor here (the torque that only cancels the disturbance, through the metric): {fl:.2e} "
+                     f"N.m; yardstick {Y}: {rms[Y]:.2e} N.m." + not_scored(table, s, C))
+        if at:
+            lines.append(f"  {', '.join(f'{c} ({rms[c]:.2e} N.m)' for c in at)} {'is' if len(at) == 1 else 'are'} "
+                         f"within 2x of the floor or the yardstick (the larger, {bar / 2:.2e} N.m): at the floor, not "
+                         "told apart from a law that adds no chattering; no ratio to it is given.")
     held = {c: pick(table, c, "uncertain", "chattering_rms") for c in ("SMC", Y)}
     tv = {c: pick(table, c, "uncertain", "torque_tv") for c in C + [Y]}
     below = [c for c in C if tv[c] < tv[Y]]

@@ -1,17 +1,18 @@
 """The gain sweep on Dask: every law's attenuation gains in rounds that refine its front
 (sweep_grid.py, sweep_front.py), each point against the same Monte-Carlo plants, one closed
-loop per run in the law's container FMU (sweep_worker.py); then robustness runs under the
-held disturbance, a finer scan of PDParallelSMC's failures, and the report
-(sweep_report.py).
+loop and its conditioning probe per run in the law's container FMU (sweep_worker.py); then
+the comparisons at equal error, evaluated on held-out plants (sweep_compare.py), robustness
+runs under the held disturbance, and the report (sweep_report.py).
 
 By default an in-process LocalCluster uses this machine's cores; --scheduler ADDRESS runs
 the same sweep on an existing cluster (the workers get the FMUs and the worker code from
-this client). Rows are appended to results/sweep/runs.csv as runs finish, and the file is
-rewritten in run order at the end (the same commit gives the same bytes); rerunning the
-same sweep resumes (finished runs, failed ones included, are not repeated). A run whose
-FMU fails is recorded with the reason; a task whose worker dies is rerun by Dask on another
-worker, and if that keeps happening the sweep stops with an error: a lost worker is not a
-result. Wall times and worker addresses go to target/sweep/timings.csv."""
+this client). Rows are appended to WORK/runs.csv (under target/) as runs finish; rerunning
+the same sweep resumes from there (finished runs, failed ones included, are not repeated),
+never from the committed results. At the end the runs are written to OUT/runs.csv in run
+order (the same commit gives the same bytes). A run whose FMU fails is recorded with the
+reason; a task whose worker dies is rerun by Dask on another worker, and if that keeps
+happening the sweep stops with an error: a lost worker is not a result. Wall times and
+worker addresses go to target/sweep/timings.csv."""
 
 import argparse
 import csv
@@ -25,6 +26,7 @@ import time
 import numpy as np
 
 from smcstudy.core import cosim
+from smcstudy.core import inertia
 from smcstudy.core import metrics
 from smcstudy.engines import orchestrations
 from smcstudy.study import summary
@@ -32,15 +34,16 @@ from smcstudy.sweep import sweep_front
 from smcstudy.sweep import sweep_grid
 
 OUT = cosim.ROOT / "results" / "sweep"
+WORK = cosim.ROOT / "target" / "sweep" / "work"
 TIMINGS = cosim.ROOT / "target" / "sweep" / "timings.csv"
 PACKAGE = pathlib.Path(__file__).resolve().parents[1]  # the smcstudy package, shipped to the workers
 METRICS = ["rise_time_mean", "overshoot_pct", "rms_error", "rms_error_late", "peak_torque"] + metrics.CHATTERING \
     + ["torque_tv"]
-FIELDS = (["run_id", "scenario", "law", "point", "default", "mc"] + sweep_grid.GAINS
+TRAJECTORY = ["condition", "probe_spread", "min_sin_beta", "lambda_min", "max_tau_dist", "floor_rms"]
+FIELDS = (["run_id", "scenario", "law", "point", "default", "mc", "plant"] + sweep_grid.GAINS
           + ["Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth", "status"]
-          + METRICS)
-# PDParallelSMC's failures: Kb scanned on this many log-spaced values over SCAN_KB.
-SCAN_KB, SCAN_POINTS = (1.0, 10.0), 13
+          + METRICS + TRAJECTORY)
+TEXT = ("run_id", "scenario", "law", "status", "condition")
 
 
 class Parser(argparse.ArgumentParser):
@@ -59,9 +62,12 @@ def parse(argv):
     p.add_argument("--seed", type=int, default=2016, help="seed of the Monte-Carlo draws")
     p.add_argument("--batch", type=int, default=4, help="runs per Dask task")
     p.add_argument("--budget", type=int, default=sweep_grid.BUDGET, help="gain points per law over all rounds")
-    p.add_argument("--rounds", type=int, default=sweep_grid.MAX_ROUNDS, help="most rounds (round 0 included)")
+    p.add_argument("--rounds", type=int, default=sweep_grid.ROUNDS, help="rounds (round 0 included)")
+    p.add_argument("--heldout", type=int, default=sweep_grid.HELDOUT_PLANTS,
+                   help="held-out plants (each with several disturbance seeds); 0: no held-out evaluation")
     p.add_argument("--timings", type=pathlib.Path, default=TIMINGS, help="where the wall times and workers go")
-    p.add_argument("--out", type=pathlib.Path, default=OUT)
+    p.add_argument("--out", type=pathlib.Path, default=OUT, help="where runs.csv and the report go")
+    p.add_argument("--work", type=pathlib.Path, default=WORK, help="the runs as they finish (resumed from)")
     p.add_argument("--fresh", action="store_true", help="discard the results of a different earlier sweep")
     p.add_argument("--no-report", action="store_true")
     a = p.parse_args(argv)
@@ -71,8 +77,12 @@ def parse(argv):
         p.error("--seed must be a whole number in [0, 2^32)")
     if min(a.batch, a.budget, a.rounds) < 1 or (a.workers is not None and a.workers < 1):
         p.error("--batch, --budget, --rounds and --workers must be at least 1")
-    if a.out.exists() and not a.out.is_dir():
-        p.error(f"--out {a.out} is not a folder")
+    if a.heldout < 0 or a.heldout == 1:
+        p.error("--heldout must be 0 (none) or at least 2")
+    for name in ("out", "work"):
+        d = getattr(a, name)
+        if d.exists() and not d.is_dir():
+            p.error(f"--{name} {d} is not a folder")
     return a
 
 
@@ -264,7 +274,7 @@ class Runner:
             self.client, self.cluster = client_for(self.args)
             ship(self.client, self.args.laws)
         t0 = time.perf_counter()
-        writer = Writer(self.args.out / "runs.csv", self.done, self.args.timings)
+        writer = Writer(self.args.work / "runs.csv", self.done, self.args.timings)
         errors = []
         futures = submit(self.client, todo, self.args.batch, self.target)
         collector = threading.Thread(target=collect, args=(futures, writer, errors))
@@ -275,7 +285,7 @@ class Runner:
             errors.append(f"{type(e).__name__}: {e}")
         collector.join()
         writer.close()
-        self.done.update(read_rows(self.args.out / "runs.csv"))
+        self.done.update(read_rows(self.args.work / "runs.csv"))
         print(flush=True)
         if errors:
             first = " ".join(errors[0].split())[:300]
@@ -297,13 +307,22 @@ class Runner:
                 self.cluster.close()
 
 
+def quota(budget, have, rounds, rnd):
+    """Points to add after round `rnd` so that the rest of the budget is spread evenly over
+    the rounds left (all of it spent by the last round)."""
+    left = rounds - 1 - rnd
+    return 0 if left <= 0 else max(0, -(-(budget - have) // left))
+
+
 def refine(runner, args, mc_plants, defaults, say):
-    """The rounds: per law its points, rows, and one record per round (points, runs, hypervolume)."""
+    """The rounds: per law its points, rows, and one record per round (points, runs, front,
+    hypervolume and its change)."""
     laws = args.laws
-    pts = {law: sweep_grid.initial_points(law, defaults[law]) for law in laws}
+    pts = {law: sweep_grid.initial_points(law, defaults[law])[:args.budget] for law in laws}
     new = {law: list(range(len(pts[law]))) for law in laws}
     rows = {law: [] for law in laws}
     ref, hv, rounds = {}, {}, []
+    limit = kb_limit(mc_plants)
     for rnd in range(args.rounds):
         batch = [r for law in laws for i in new[law]
                  for r in sweep_grid.runs_of(sweep_grid.SMOOTH, law, pts[law][i], i, mc_plants,
@@ -315,23 +334,69 @@ def refine(runner, args, mc_plants, defaults, say):
         got = runner.rows(batch)
         for law in laws:
             rows[law] += [r for r in got if r["law"] == law]
-        for law in laws:
-            if not new[law]:
-                continue
-            agg = sweep_front.points(rows[law])
-            fr = sweep_front.front(agg)
-            ref.setdefault(law, sweep_front.reference(agg))
-            h = sweep_front.hypervolume(fr, ref[law])
-            change = abs(h - hv[law]) / hv[law] if hv.get(law) else math.inf
+            fr = sweep_front.front(sweep_front.points(rows[law]))
+            if fr and law not in ref:
+                ref[law] = sweep_front.reference(fr)
+            h = sweep_front.hypervolume(fr, ref[law]) if law in ref else 0.0
+            change = abs(h - hv[law]) / hv[law] if hv.get(law) else ""
             rounds.append({"law": law, "round": rnd, "new_points": len(new[law]), "points": len(pts[law]),
-                           "runs": len(rows[law]), "front_points": len(fr), "hypervolume": h,
-                           "change": change if math.isfinite(change) else ""})
+                           "runs": len(rows[law]), "front_points": len(fr), "on_edge": len(on_edge(fr, pts[law])),
+                           "hypervolume": float(f"{h:.4g}"), "change": float(f"{change:.2g}") if change != "" else ""})
             hv[law] = h
-            room = args.budget - len(pts[law])
-            add = sweep_front.refinements(fr, pts[law], room) if change >= sweep_grid.HV_TOLERANCE else []
+            add = sweep_front.refinements(fr, pts[law], quota(args.budget, len(pts[law]), args.rounds, rnd), limit)
             new[law] = list(range(len(pts[law]), len(pts[law]) + len(add)))
             pts[law] += add
     return rows, rounds
+
+
+def kb_limit(mc_plants):
+    """The sampled-data bound on a velocity gain at the start (beta = the plant's start
+    value) for the least inertia among the plants: refinement does not extend Kb past it."""
+    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
+    return min(inertia.gain_bound(p["Ia"], p["Ic"], beta0, cosim.STEP) for p in mc_plants)
+
+
+def on_edge(fr, known):
+    """The front points with a gain at the largest or smallest value run for that gain."""
+    out = []
+    for p in fr:
+        for g, v in sweep_front.gains_of(p).items():
+            values = [k[g] for k in known if g in k]
+            if v in (min(values), max(values)):
+                out.append(p)
+                break
+    return out
+
+
+def heldout(runner, args, rows, nominal, say):
+    """The comparisons (all points, and sliding-mode design points only): chosen on the
+    selection plants, evaluated on held-out plants. -> {"all": [...], "design": [...]}"""
+    from smcstudy.sweep import sweep_compare as sc
+    sel = {law: sc.Table(rows[law]) for law in args.laws}
+    plans = {}
+    for key, design in (("all", False), ("design", True)):
+        comps, fronts, dropped = sc.plan(sel, args.laws, design)
+        plans[key] = (comps, sc.selection_resamples(sel, args.laws, comps, design), dropped)
+    need = {}
+    for comps, res, _ in plans.values():
+        for law, ps in sc.needed(comps, res).items():
+            need.setdefault(law, set()).update(ps)
+    if not args.heldout or not need:
+        return {k: {"rows": [], "dropped": d, "planned": len(c)} for k, (c, _, d) in plans.items()}, []
+    plants = sweep_grid.plants(args.heldout, args.seed + sweep_grid.HELDOUT_SEED_OFFSET, nominal,
+                               sweep_grid.HELDOUT_SEEDS)
+    by_point = {law: {int(r["point"]): r for r in rows[law]} for law in args.laws}
+    runs = [r for law in args.laws for i in sorted(need.get(law, ()))
+            for r in sweep_grid.runs_of(sweep_grid.HELDOUT, law, sweep_front.gains_of(by_point[law][i]), i, plants,
+                                        by_point[law][i]["default"])]
+    say(f"  held-out plants: {len(runs)} runs ({sum(len(v) for v in need.values())} gain points x {len(plants)} "
+        "plant and seed pairs)")
+    got = runner.rows(runs)
+    held = {law: sc.Table([r for r in got if r["law"] == law]) for law in need}
+    out = {}
+    for key, (comps, res, dropped) in plans.items():
+        out[key] = {"rows": sc.evaluate(held, comps, res), "dropped": dropped, "planned": len(comps)}
+    return out, got
 
 
 def robustness(runner, laws, rows, mc_plants):
@@ -343,56 +408,47 @@ def robustness(runner, laws, rows, mc_plants):
         chosen = [p for p in agg if p["default"]] + [sweep_report.knee(sweep_front.front(agg))]
         for p in chosen:
             if p is not None:
-                gains = {g: p[g] for g in sweep_grid.GAINS if g in p}
-                runs += sweep_grid.runs_of(sweep_grid.HELD, law, gains, p["point"], mc_plants, p["default"])
+                runs += sweep_grid.runs_of(sweep_grid.HELD, law, sweep_front.gains_of(p), p["point"], mc_plants,
+                                           p["default"])
     return runner.rows(list({r["run_id"]: r for r in runs}.values()))
-
-
-def boundary_scan(runner, laws, defaults, mc_plants):
-    """PDParallelSMC at its default Ka with Kb log-spaced over SCAN_KB, on the same plants."""
-    law = "PDParallelSMC"
-    if law not in laws:
-        return []
-    ka = defaults[law]["Ka[1]"]
-    runs = []
-    for i, kb in enumerate(np.geomspace(*SCAN_KB, SCAN_POINTS)):
-        runs += [{**r, "run_id": "scan/" + r["run_id"]} for r in
-                 sweep_grid.runs_of(sweep_grid.SMOOTH, law, {"Ka": float(ka), "Kb": float(kb)}, i, mc_plants)]
-    return runner.rows(runs)
 
 
 def run(args, say=print):
     cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds)
-    done = prepare(args.out, cfg, args.fresh)
+    cfg["heldout_plants"] = args.heldout
+    done = prepare(args.work, cfg, args.fresh)
     plant = summary.start_values("SphericalMotor")
     mc_plants = sweep_grid.plants(args.mc, args.seed, plant)
-    say(f"  sweep {cfg['id']}: {len(done)} runs done before; per law at most {args.budget} gain points x "
-        f"{args.mc} plants")
+    say(f"  sweep {cfg['id']}: {len(done)} runs done before; per law {args.budget} gain points x "
+        f"{args.mc} plants over {args.rounds} rounds, each run with its conditioning probe")
     runner = Runner(args, done, say)
     try:
         rows, rounds = refine(runner, args, mc_plants, defaults(), say)
+        comparisons, held_rows = heldout(runner, args, rows, plant, say)
         held = robustness(runner, args.laws, rows, mc_plants)
-        scan = boundary_scan(runner, args.laws, defaults(), mc_plants)
     finally:
         runner.close()
-    order = [r["run_id"] for law in args.laws for r in rows[law]] + [r["run_id"] for r in held + scan]
-    rewrite(args.out / "runs.csv", order)
+    order = [r["run_id"] for law in args.laws for r in rows[law]] + [r["run_id"] for r in held_rows + held]
+    args.out.mkdir(parents=True, exist_ok=True)
+    rewrite(args.work / "runs.csv", args.out / "runs.csv", order)
+    (args.out / "config.json").write_text((args.work / "config.json").read_text())
     write_rounds(args.out / "rounds.csv", rounds)
-    return {"rows": [r for law in args.laws for r in rows[law]], "held": held, "scan": scan, "rounds": rounds,
-            "mc": args.mc, "budget": args.budget}
+    return {"rows": [r for law in args.laws for r in rows[law]], "held": held, "heldout": held_rows,
+            "comparisons": comparisons, "rounds": rounds, "mc": args.mc, "budget": args.budget,
+            "heldout_plants": args.heldout, "kb_limit": kb_limit(mc_plants), "laws": args.laws}
 
 
-def rewrite(path, order):
-    """runs.csv with exactly the sweep's runs, in run order: the same bytes on every rerun."""
-    raw = read_rows(path)
-    with open(path, "w", newline="") as f:
+def rewrite(src, dst, order):
+    """dst: exactly the sweep's runs of src, in run order: the same bytes on every rerun."""
+    raw = read_rows(src)
+    with open(dst, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS, extrasaction="ignore")
         w.writeheader()
         w.writerows(raw[i] for i in order)
 
 
 def write_rounds(path, rounds):
-    keys = ["law", "round", "new_points", "points", "runs", "front_points", "hypervolume", "change"]
+    keys = ["law", "round", "new_points", "points", "runs", "front_points", "on_edge", "hypervolume", "change"]
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
@@ -402,7 +458,7 @@ def write_rounds(path, rounds):
 def _typed(row):
     out = {}
     for k, v in row.items():
-        if k in ("run_id", "scenario", "law", "status"):
+        if k in TEXT:
             out[k] = v
         elif k == "default":
             out[k] = v == "True"

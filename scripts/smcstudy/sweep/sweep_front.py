@@ -2,32 +2,50 @@
 plants, the non-dominated points, the front's hypervolume and where to refine it.
 
 Error: RMS error 2-8 s; chattering: torque RMS above metrics.CHATTER_CUTOFF, 2-8 s. A gain
-point is on the front only if it tracked the step on every plant (metrics.tracked)."""
+point is on the front only if every one of its runs is scored: tracked the step
+(metrics.tracked) and well-conditioned (sweep_worker's probe; not near the singularity)."""
 
 import math
 
 import numpy as np
 
-from smcstudy.sweep import sweep_grid
+from smcstudy.core import decimals
+from smcstudy.core.conditioning import WELL
 from smcstudy.core.gains import GAINS
+from smcstudy.sweep import sweep_grid
 
 ERR, CHAT = "rms_error_late", "chattering_rms"
 SUMMARIZED = (ERR, CHAT, "chattering_tv", "chattering_rms_step", "torque_tv", "peak_torque", "rise_time_mean")
+# The hypervolume's reference sits this many decades beyond the law's first front.
+HV_MARGIN = 0.1
+
+
+def scored(r):
+    """A run that counts: it tracked the step and is well-conditioned."""
+    return r["status"] == "ok" and r.get("condition", WELL) == WELL
+
+
+def gains_of(p):
+    return {g: p[g] for g in GAINS if g in p and not (isinstance(p[g], float) and math.isnan(p[g]))}
 
 
 def points(rows):
-    """One dict per (law, point): gains, median/p10/p90 of the metrics, tracked fraction."""
+    """One dict per (law, point): gains, median/p10/p90 of the metrics over the scored runs,
+    the tracked and scored fractions, and how many runs failed or are ill-conditioned."""
     groups = {}
     for r in rows:
         groups.setdefault((r["law"], int(r["point"])), []).append(r)
     out = []
     for (law, p), rs in sorted(groups.items()):
-        ok = [r for r in rs if r["status"] == "ok"]
+        ok = [r for r in rs if scored(r)]
         d = {"law": law, "point": p, "default": rs[0]["default"], "runs": len(rs),
-             "tracked": len(ok) / len(rs), "failed": sum(r["status"].startswith("failed") for r in rs),
-             **{g: rs[0][g] for g in GAINS if not math.isnan(rs[0][g])}}
+             "tracked": sum(r["status"] == "ok" for r in rs) / len(rs), "scored": len(ok) / len(rs),
+             "failed": sum(r["status"].startswith("failed") for r in rs),
+             "ill_conditioned": sum(r.get("condition") == "ill-conditioned" for r in rs),
+             "near_singular": sum(r.get("condition") == "near-singular" for r in rs),
+             **gains_of(rs[0])}
         for k in SUMMARIZED:
-            v = np.array([r[k] for r in rs if not math.isnan(r[k])])
+            v = np.array([r[k] for r in ok])
             d[k] = float(np.median(v)) if len(v) else math.nan
             d[k + "_p10"], d[k + "_p90"] = (float(np.percentile(v, 10)), float(np.percentile(v, 90))) \
                 if len(v) else (math.nan, math.nan)
@@ -36,9 +54,9 @@ def points(rows):
 
 
 def front(pts):
-    """The non-dominated points (lower error and lower chattering) among those tracked on
+    """The non-dominated points (lower error and lower chattering) among those scored on
     every plant, by increasing error."""
-    cand = sorted((p for p in pts if p["tracked"] == 1.0), key=lambda p: (p[ERR], p[CHAT]))
+    cand = sorted((p for p in pts if p["scored"] == 1.0), key=lambda p: (p[ERR], p[CHAT]))
     out, best = [], math.inf
     for p in cand:
         if p[CHAT] < best:
@@ -58,39 +76,68 @@ def hypervolume(fr, ref):
     return area
 
 
-def reference(pts):
-    """The hypervolume's reference point of a law: its worst tracked median error and
-    chattering in round 0, a decade out (fixed for the law's later rounds)."""
-    ok = [p for p in pts if p["tracked"] == 1.0] or pts
-    return (math.log10(max(p[ERR] for p in ok)) + 1.0, math.log10(max(p[CHAT] for p in ok)) + 1.0)
-
-
-def _far(a, b):
-    return max(abs(math.log10(a[g] / b[g])) for g in a) > 1e-3
+def reference(fr):
+    """The hypervolume's reference point of a law: its first front's worst error and
+    chattering, HV_MARGIN decades out (fixed for the law's later rounds)."""
+    return (math.log10(max(p[ERR] for p in fr)) + HV_MARGIN, math.log10(max(p[CHAT] for p in fr)) + HV_MARGIN)
 
 
 def _log_distance(a, b):
     return math.sqrt(sum(math.log10(a[g] / b[g]) ** 2 for g in a))
 
 
-def refinements(fr, known, room):
-    """Up to `room` new gain points: the log-space midpoints of neighbouring front points,
-    widest gaps (in log error x log chattering) first; then the midpoints between each end
-    of the front and its nearest other gain point, so a front of one or two points grows
-    too. None at a point already run."""
-    if not fr:
-        return []
-    gains = [g for g in GAINS if g in fr[0]]
-    at = [{g: p[g] for g in gains} for p in fr]
-    gaps = sorted(((math.hypot(math.log10(b[ERR] / a[ERR]), math.log10(b[CHAT] / a[CHAT])), i)
-                   for i, (a, b) in enumerate(zip(fr, fr[1:]))), reverse=True)
-    cands = [sweep_grid.midpoint(at[i], at[i + 1]) for _, i in gaps]
-    for end in {0, len(at) - 1}:
-        others = [k for k in known if _far(k, at[end])]
-        if others:
-            cands.append(sweep_grid.midpoint(at[end], min(others, key=lambda k: _log_distance(k, at[end]))))
+def _midpoint(a, b):
+    return {g: decimals.geometric_mean(a[g], b[g]) for g in a}
+
+
+def _bounded(g, value, limit):
+    lo, hi = sweep_grid.BOUNDS[g]
+    if g == "Kb":
+        hi = min(hi, limit)
+    return min(max(value, lo), hi)
+
+
+def extensions(fr, known, limit):
+    """Past the grid: for a front point whose gain g is the largest or smallest value of g
+    run so far, the point one step further out (as far in log as the nearest value inside),
+    held within BOUNDS and, for Kb, below the sampled-data bound `limit`."""
+    out = []
+    for p in fr:
+        for g, v in gains_of(p).items():
+            values = sorted({k[g] for k in known})
+            if len(values) < 2 or v not in (values[0], values[-1]):
+                continue
+            inner = values[1] if v == values[0] else values[-2]
+            step = decimals.short(_bounded(g, decimals.beyond(v, inner), limit))
+            if step != v:
+                out.append({**gains_of(p), g: step})
+    return out
+
+
+def refinements(fr, known, room, limit=math.inf):
+    """Up to `room` new gain points: first past the grid where a front point sits on its edge
+    (extensions); then the log-space midpoints of neighbouring front points, widest gaps (in
+    log error x log chattering) first; then midpoints between front points and their nearest
+    other gain points, nearest first; then between the best scored points, so that every law
+    spends its whole budget. None at a point already run."""
+    known = [gains_of(k) for k in known]
+    cands = []
+    if fr:
+        at = [gains_of(p) for p in fr]
+        cands += extensions(fr, known, limit)
+        gaps = sorted(((math.hypot(math.log10(b[ERR] / a[ERR]), math.log10(b[CHAT] / a[CHAT])), i)
+                       for i, (a, b) in enumerate(zip(fr, fr[1:]))), reverse=True)
+        cands += [_midpoint(at[i], at[i + 1]) for _, i in gaps]
+        for rank in range(len(known)):
+            for a in at:
+                others = sorted((k for k in known if k != a), key=lambda k: (_log_distance(k, a), sorted(k.items())))
+                if rank < len(others):
+                    cands.append(_midpoint(a, others[rank]))
+    cands += [_midpoint(a, b) for i, a in enumerate(known) for b in known[i + 1:]]
     out = []
     for m in cands:
-        if len(out) < room and all(_far(m, k) for k in known + out):
+        if len(out) >= room:
+            break
+        if m not in known and m not in out:
             out.append(m)
     return out

@@ -1,8 +1,10 @@
 """The gain sweep's report, from the sweep's rows: per gain point the median and spread
-over the Monte-Carlo plants (points.csv), each law's front and its rounds, paired
-comparisons at equal error (comparison.csv), failures by class, the paper's rise times,
+over the Monte-Carlo plants (points.csv), each law's front and its rounds, the comparisons
+at equal error on held-out plants (comparison.csv), failures and conditioning by class, the
+sampled-data bound against the failures and the chattering, the paper's rise times,
 robustness under the held disturbance, the figures and the summary's section."""
 
+import csv
 import math
 import re
 
@@ -13,14 +15,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from smcstudy.core import cosim  # noqa: E402
+from smcstudy.core import inertia  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
+from smcstudy.sweep import sweep_compare  # noqa: E402
 from smcstudy.study import summary  # noqa: E402
 from smcstudy.sweep import sweep_grid  # noqa: E402
+from smcstudy.sweep import sweep_front  # noqa: E402
 from smcstudy.sweep.sweep_front import CHAT, ERR, SUMMARIZED, front, points  # noqa: E402
 
 COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple"}
-LEVELS = 4  # error levels at which the laws are compared
-BOOTSTRAP, BOOTSTRAP_SEED = 4000, 20
+# A gain point's median chattering within this factor of its plants' median floor is "at the floor".
+AT_FLOOR = 2.0
 CHAT_NAME = f"tau RMS > {metrics.CHATTER_CUTOFF:g} Hz, 2-8 s"
 
 
@@ -37,64 +42,6 @@ def knee(fr):
 
 def label(p):
     return ", ".join(f"{g} = {p[g]:.3g}" for g in sweep_grid.GAINS if g in p)
-
-
-def levels(fronts):
-    """Error levels log-spaced over the span of all fronts, its top included (so every law
-    with a front competes there): at each, a law competes with its least chattering front
-    point at or below that error, if it has one."""
-    lo = min(fr[0][ERR] for fr in fronts.values())
-    hi = max(fr[-1][ERR] for fr in fronts.values())
-    return [float(x) for x in np.geomspace(lo, hi, LEVELS + 1)[1:]] if lo < hi else []
-
-
-def least_chattering(fr, level):
-    ok = [p for p in fr if p[ERR] <= level]
-    return min(ok, key=lambda p: p[CHAT]) if ok else None
-
-
-def per_plant(rows, law, point):
-    """{mc: chattering} of one gain point's runs."""
-    return {int(r["mc"]): r[CHAT] for r in rows if r["law"] == law and int(r["point"]) == point}
-
-
-def paired(a, b, seed):
-    """Median of the per-plant ratios a/b, its seeded bootstrap 95% interval, a's wins."""
-    plants = sorted(set(a) & set(b))
-    ratio = np.array([a[m] / b[m] for m in plants])
-    rng = np.random.Generator(np.random.PCG64(seed))
-    boot = np.median(ratio[rng.integers(0, len(ratio), (BOOTSTRAP, len(ratio)))], axis=1)
-    lo, hi = np.percentile(boot, [2.5, 97.5])
-    return {"plants": len(plants), "median_ratio": float(np.median(ratio)), "ci_low": float(lo),
-            "ci_high": float(hi), "wins_a": int(np.sum(ratio < 1)), "wins_b": int(np.sum(ratio > 1))}
-
-
-def plants_needed(c):
-    """Plants at which the interval would exclude 1 if it narrowed as 1/sqrt(N) about the
-    same median (a rough planning number, not a guarantee)."""
-    m = math.log(c["median_ratio"])
-    half = (math.log(c["ci_high"]) - math.log(c["ci_low"])) / 2
-    return math.inf if m == 0 else math.ceil(c["plants"] * (half / abs(m)) ** 2)
-
-
-def comparisons(rows, fronts):
-    out = []
-    laws = list(fronts)
-    for li, e in enumerate(levels(fronts)):
-        best = {law: least_chattering(fronts[law], e) for law in laws}
-        for i, a in enumerate(laws):
-            for b in laws[i + 1:]:
-                if not (best[a] and best[b]):
-                    continue
-                c = paired(per_plant(rows, a, best[a]["point"]), per_plant(rows, b, best[b]["point"]),
-                           BOOTSTRAP_SEED + 100 * li + 10 * i + laws.index(b))
-                resolved = c["ci_high"] < 1 or c["ci_low"] > 1
-                better = (a if c["ci_high"] < 1 else b) if resolved else ""
-                out.append({"error_level": e, "law_a": a, "gains_a": label(best[a]), "error_a": best[a][ERR],
-                            "law_b": b, "gains_b": label(best[b]), "error_b": best[b][ERR], **c,
-                            "resolved": resolved, "less_chattering": better,
-                            "plants_needed": "" if resolved else plants_needed(c)})
-    return out
 
 
 def failure_class(status):
@@ -127,32 +74,6 @@ def failure_lines(rows):
     return out
 
 
-def scan_lines(scan):
-    if not scan:
-        return []
-    by_kb = {}
-    for r in scan:
-        by_kb.setdefault(r["Kb"], []).append(r)
-    kbs = sorted(by_kb)
-    failed = {kb: sum(r["status"].startswith("failed") for r in by_kb[kb]) for kb in kbs}
-    first = next((kb for kb in kbs if failed[kb]), None)
-    ka = scan[0]["Ka"]
-    out = [f"PDParallelSMC's failure boundary, scanned at its default Ka = {ka:g} over {len(kbs)} log-spaced Kb in "
-           f"[{kbs[0]:g}, {kbs[-1]:g}] on the same {len(by_kb[kbs[0]])} plants (failed runs per Kb: "
-           + ", ".join(f"{kb:.3g}: {failed[kb]}" for kb in kbs) + ")."]
-    if first is None:
-        out.append(f"- No run failed up to Kb = {kbs[-1]:g}.")
-    else:
-        last_ok = max((kb for kb in kbs if kb < first), default=None)
-        times = [failure_time(r["status"]) for r in by_kb[first] if r["status"].startswith("failed")]
-        out.append(f"- The first failures are at Kb = {first:.3g}" + (f" (none at {last_ok:.3g})" if last_ok else "")
-                   + f": {failed[first]} of {len(by_kb[first])} plants, "
-                   f"{failure_class(next(r['status'] for r in by_kb[first] if r['status'].startswith('failed')))[8:]}, "
-                   f"at t = {min(times):.3f} to {max(times):.3f} s. The study does not compute the mechanism: it "
-                   "locates the boundary only.")
-    return out
-
-
 def rise_lines(pts):
     out = ["| law | paper's rise [s] | gain points within 10% | of them, least chattering: gains | error [rad] | "
            f"chattering ({CHAT_NAME}) [N.m] |", "|---|---|---|---|---|---|"]
@@ -162,8 +83,8 @@ def rise_lines(pts):
         match = [p for p in pts if p["law"] == law and abs(p["rise_time_mean"] - paper) <= 0.1 * paper]
         if match:
             b = min(match, key=lambda p: p[CHAT])
-            out.append(f"| {law} | {paper:g} | {len(match)} | {label(b)} (rise {b['rise_time_mean']:.3f} s, tracked on "
-                       f"{100 * b['tracked']:.0f}%) | {b[ERR]:.2e} | {b[CHAT]:.2e} |")
+            out.append(f"| {law} | {paper:g} | {len(match)} | {label(b)} (rise {b['rise_time_mean']:.3f} s, scored on "
+                       f"{100 * b['scored']:.0f}%) | {b[ERR]:.2e} | {b[CHAT]:.2e} |")
         else:
             near = min((p for p in pts if p["law"] == law), key=lambda p: abs(p["rise_time_mean"] - paper))
             out.append(f"| {law} | {paper:g} | 0 (nearest: {near['rise_time_mean']:.3f} s at {label(near)}) | - | - | - |")
@@ -172,62 +93,20 @@ def rise_lines(pts):
 
 def robustness_lines(pts, held):
     hp = {(p["law"], p["point"]): p for p in points(held)} if held else {}
-    out = ["| law | gain point | RMS e 2-8 s, band-limited [rad] | RMS e 2-8 s, held [rad] | tracked, held |",
+    out = ["| law | gain point | RMS e 2-8 s, band-limited [rad] | RMS e 2-8 s, held [rad] | scored, held |",
            "|---|---|---|---|---|"]
     for (law, i), h in hp.items():
         s = next(p for p in pts if p["law"] == law and p["point"] == i)
         what = "default" if s["default"] else "knee"
         out.append(f"| {law} | {what}: {label(s)} | {s[ERR]:.2e} ({s[ERR + '_p10']:.1e}-{s[ERR + '_p90']:.1e}) | "
-                   f"{h[ERR]:.2e} ({h[ERR + '_p10']:.1e}-{h[ERR + '_p90']:.1e}) | {100 * h['tracked']:.0f}% |")
+                   f"{h[ERR]:.2e} ({h[ERR + '_p10']:.1e}-{h[ERR + '_p90']:.1e}) | {100 * h['scored']:.0f}% |")
     return out
-
-
-def rounds_lines(rounds, laws):
-    out = ["| law | rounds | gain points | runs | front points | last hypervolume change |", "|---|---|---|---|---|---|"]
-    for law in laws:
-        mine = [r for r in rounds if r["law"] == law]
-        last = mine[-1]
-        ch = f"{100 * last['change']:.2f}%" if last["change"] != "" else "-"
-        out.append(f"| {law} | {len(mine)} | {last['points']} | {last['runs']} | {last['front_points']} | {ch} |")
-    return out
-
-
-def comparison_lines(comp, mc):
-    out = [f"Paired over the same plants: at each error level each law's least chattering front point with median "
-           f"error at or below it; per plant the ratio of their chattering ({CHAT_NAME}); the median ratio, a seeded "
-           f"bootstrap 95% interval ({BOOTSTRAP} resamples of the plants) and how many plants each wins. A law is called "
-           "less chattering only where the interval excludes 1. Rows: `results/sweep/comparison.csv`.", "",
-           "| error level [rad] | A | B | median A/B | 95% interval | A wins / B wins | verdict |", "|---|---|---|---|---|---|---|"]
-    for c in comp:
-        verdict = (f"{c['less_chattering']} chatters less" if c["resolved"] else
-                   f"not resolved with {c['plants']} plants (about {c['plants_needed']} would be needed)")
-        out.append(f"| {c['error_level']:.2e} | {c['law_a']} ({c['gains_a']}) | {c['law_b']} ({c['gains_b']}) | "
-                   f"{c['median_ratio']:.3g} | {c['ci_low']:.3g}-{c['ci_high']:.3g} | {c['wins_a']} / {c['wins_b']} | "
-                   f"{verdict} |")
-    n_res = sum(c["resolved"] for c in comp)
-    out += ["", f"- {n_res} of {len(comp)} paired comparisons resolve with {mc} plants; "
-            f"{len(comp) - n_res} do not."]
-    smc = [c for c in comp if "SMC" in (c["law_a"], c["law_b"])]
-    if smc:
-        smc_worse = sum(c["resolved"] and c["less_chattering"] != "SMC" for c in smc)
-        out.append(f"- Paper: the attenuation methods chatter less than SMC. Measured: of the {len(smc)} comparisons "
-                   f"with SMC, the other law chatters less in {smc_worse}, SMC in "
-                   f"{sum(c['resolved'] and c['less_chattering'] == 'SMC' for c in smc)}, "
-                   f"{sum(not c['resolved'] for c in smc)} unresolved.")
-    return out
-
-
-def write_csv(rows, keys, path):
-    with open(path, "w") as f:
-        f.write(",".join(keys) + "\n")
-        for r in rows:
-            f.write(",".join(str(r.get(k, "")) for k in keys) + "\n")
 
 
 def plot_fronts(pts, fronts, knees, path):
     fig, ax = plt.subplots(figsize=(9, 6.5))
     for law, color in COLORS.items():
-        mine = [p for p in pts if p["law"] == law and p["tracked"] == 1.0]
+        mine = [p for p in pts if p["law"] == law and p["scored"] == 1.0]
         if not mine:
             continue
         ax.scatter([p[ERR] for p in mine], [p[CHAT] for p in mine], s=10, color=color, alpha=0.3)
@@ -249,16 +128,194 @@ def plot_fronts(pts, fronts, knees, path):
     plt.close(fig)
 
 
-def plot_ratios(comp, path):
-    fig, ax = plt.subplots(figsize=(10, 0.35 * max(len(comp), 4) + 1.5))
-    for k, c in enumerate(comp):
+
+
+def design_flags(rows, pts):
+    """{(law, point): whether its switching gain reaches max |tau_dist| on every plant}."""
+    worst = {}
+    for r in rows:
+        k = (r["law"], int(r["point"]))
+        worst[k] = max(worst.get(k, 0.0), r["max_tau_dist"])
+    return {(p["law"], p["point"]): p.get(sweep_compare.SWITCHING[p["law"]], 0.0) >= worst[p["law"], p["point"]]
+            for p in pts}
+
+
+def floors(rows):
+    """{(law, point): median floor over the point's plants}."""
+    by = {}
+    for r in rows:
+        if not math.isnan(r["floor_rms"]):
+            by.setdefault((r["law"], int(r["point"])), []).append(r["floor_rms"])
+    return {k: float(np.median(v)) for k, v in by.items()}
+
+
+def at_floor(p, fl):
+    f = fl.get((p["law"], p["point"]), math.nan)
+    return not math.isnan(f) and p[CHAT] <= AT_FLOOR * f
+
+
+def rounds_lines(rounds, laws):
+    out = ["| law | rounds | gain points | runs | front points | of them on the edge of the points run | "
+           "hypervolume change, last round |", "|---|---|---|---|---|---|---|"]
+    for law in laws:
+        mine = [r for r in rounds if r["law"] == law]
+        last = mine[-1]
+        ch = f"{100 * last['change']:.2g}%" if last["change"] != "" else "-"
+        out.append(f"| {law} | {len(mine)} | {last['points']} | {last['runs']} | {last['front_points']} | "
+                   f"{last['on_edge']} | {ch} |")
+    return out
+
+
+def span(values, fmt="{:.2e}"):
+    return f"{fmt.format(min(values))} to {fmt.format(max(values))}" if values else "-"
+
+
+def front_lines(pts, fronts, knees, flags, fl):
+    out = ["| law | scored on every plant | error on the front, min-max [rad] | chattering on the front, min-max "
+           "[N.m] | front points at the floor | front points meeting the disturbance bound | knee: gains, error, "
+           "chattering | default: error, chattering |", "|---|---|---|---|---|---|---|---|"]
+    for law, fr in fronts.items():
+        mine = [p for p in pts if p["law"] == law]
+        kn, d = knees[law], next(p for p in mine if p["default"])
+        partly = "" if d["scored"] == 1.0 else f" (scored on {100 * d['scored']:.0f}%)"
+        out.append(f"| {law} | {sum(p['scored'] == 1.0 for p in mine)} of {len(mine)} | {span([p[ERR] for p in fr])} | "
+                   f"{span([p[CHAT] for p in fr])} | {sum(at_floor(p, fl) for p in fr)} of {len(fr)} | "
+                   f"{sum(flags[law, p['point']] for p in fr)} of {len(fr)} | {label(kn)}, {kn[ERR]:.2e}, "
+                   f"{kn[CHAT]:.2e} | {d[ERR]:.2e}, {d[CHAT]:.2e}{partly} |")
+    return out
+
+
+def bracket_label(c, side, gains):
+    lo, hi, w = c["bracket_" + side]
+    law = c["law_" + side]
+    if lo == hi or w == 0.0:
+        return f"{law} ({label(gains[law, lo])})"
+    return f"{law} ({label(gains[law, lo])} .. {label(gains[law, hi])}, w = {w:.2f})"
+
+
+def interval(lo, hi):
+    return f"{lo:.3g}-{hi:.3g}" if not (math.isnan(lo) or math.isnan(hi)) else "-"
+
+
+def comparison_lines(block, gains, heldout):
+    comp = block["rows"]
+    out = ["| level [rad] | A | B | error A / B, selection [rad] | error A / B, held-out [rad] | chattering A/B, "
+           "held-out median | fixed-choice 95% | with selection 95% (defined) | error A/B | A wins / B wins | "
+           "verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in comp:
+        verdict = (f"{c['less_chattering']} chatters less" if c["resolved"] else
+                   f"not resolved (about {sweep_compare.plants_needed(c, heldout)} held-out plants would be needed)")
+        out.append(f"| {c['level']:.3g} | {bracket_label(c, 'a', gains)} | {bracket_label(c, 'b', gains)} | "
+                   f"{c['sel_error_a']:.3g} / {c['sel_error_b']:.3g} | {c['held_error_a']:.3g} / {c['held_error_b']:.3g} | "
+                   f"{c['median_ratio']:.3g} | {interval(c['ci_low'], c['ci_high'])} | "
+                   f"{interval(c['sel_ci_low'], c['sel_ci_high'])} ({100 * c['defined']:.0f}%) | {c['error_ratio']:.3g} | "
+                   f"{c['wins_a']} / {c['wins_b']} | {verdict} |")
+    n = sum(c["resolved"] for c in comp)
+    out += ["", f"- {n} of {len(comp)} comparisons resolve (both intervals exclude 1 on the same side); "
+            f"{len(comp) - n} do not. {block['dropped']} pairs of points at a common level were not listed: their "
+            f"median errors differ by more than {100 * (sweep_compare.MATCH - 1):.0f}%."]
+    return out
+
+
+def conditioning_lines(rows):
+    """Per law: runs by outcome and condition."""
+    out = ["| law | runs | tracked and well-conditioned (scored) | not tracked | failed | ill-conditioned | "
+           "near-singular | largest probe spread of a scored run |", "|---|---|---|---|---|---|---|---|"]
+    for law in COLORS:
+        mine = [r for r in rows if r["law"] == law]
+        if not mine:
+            continue
+        sc = [r for r in mine if r["status"] == "ok" and r["condition"] == "well-conditioned"]
+        out.append(f"| {law} | {len(mine)} | {len(sc)} | {sum(r['status'] == 'not tracked' for r in mine)} | "
+                   f"{sum(r['status'].startswith('failed') for r in mine)} | "
+                   f"{sum(r['condition'] == 'ill-conditioned' for r in mine)} | "
+                   f"{sum(r['condition'] == 'near-singular' for r in mine)} | "
+                   f"{max((r['probe_spread'] for r in sc), default=0):.2g} |")
+    return out
+
+
+def mechanism_lines(rows, kb_limit):
+    from smcstudy.core import conditioning
+    from smcstudy.sweep import sweep_mechanism as mech
+    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
+    target = summary.start_values("SMC")["step_target[2]"]
+    out = ["| law | linear gain | outcome | bound at | runs | predicted and seen | predicted only | seen only | "
+           "neither | AUC of h k / (2 lambda_min) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    cases = [("PDParallelSMC", "failed", "start", mech.failures(rows, beta0)),
+             ("SaturationSMC", f"chattering above {AT_FLOOR:g}x the floor", "start",
+              mech.chattering(rows, beta0, AT_FLOOR)),
+             ("SaturationSMC", f"chattering above {AT_FLOOR:g}x the floor", "target",
+              mech.chattering(rows, target, AT_FLOOR))]
+    for law, what, where, c in cases:
+        if not c["runs"]:
+            continue
+        out.append(f"| {law} | {mech.NAME[law]} | {what} | {where} (beta = {beta0 if where == 'start' else target:.4g}) "
+                   f"| {c['runs']} | {c['both']} | {c['predicted_only']} | {c['observed_only']} | {c['neither']} | "
+                   f"{c['auc']:.3f} |")
+    out += ["", f"- The sampled-data bound at the start for the least inertia among the plants: Kb < {kb_limit:.3g} "
+            "(refinement does not extend Kb past it).",
+            f"- A run is near-singular where |sin beta| falls below {conditioning.SINGULAR_SIN:g}, and ill-conditioned "
+            f"where beta's start moved by one ulp moves a metric by more than {conditioning.PROBE_TOL:g} relative "
+            "(or changes the outcome): neither is scored."]
+    return out
+
+
+def scan_lines(rows, defaults):
+    scan = sweep_grid.scan_points("PDParallelSMC", defaults)
+    if not scan:
+        return []
+    from smcstudy.sweep import sweep_mechanism as mech
+    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
+    by = {}
+    for r in rows:
+        if r["law"] == "PDParallelSMC" and {"Ka": r["Ka"], "Kb": r["Kb"]} in scan:
+            by.setdefault(r["Kb"], []).append(r)
+    kbs = sorted(by)
+    if not kbs:
+        return []
+    cells = [f"{kb:.3g}: {sum(r['status'].startswith('failed') for r in by[kb])} failed, "
+             f"{sum(mech.ratio(r, 'PDParallelSMC', beta0) > 1 for r in by[kb])} predicted" for kb in kbs]
+    return [f"PDParallelSMC's Kb scan at its default Ka = {scan[0]['Ka']:g} on the same {len(by[kbs[0]])} plants "
+            "(runs that failed, and runs the sampled-data bound at the start predicts unstable, per Kb): "
+            + "; ".join(cells) + "."]
+
+
+def write_csv(rows, keys, path):
+    """A CSV file any reader parses: the csv module's quoting, floats at 5 digits."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(keys)
+        for r in rows:
+            w.writerow([metrics.resolved(r.get(k, "")) for k in keys])
+
+
+def comparison_csv(comps, gains, path):
+    keys = ["set", "level", "law_a", "gains_a", "law_b", "gains_b", "sel_error_a", "sel_error_b", "held_error_a",
+            "held_error_b", "median_ratio", "error_ratio", "ci_low", "ci_high", "sel_ci_low", "sel_ci_high", "defined",
+            "runs", "scored_runs", "wins_a", "wins_b", "resolved", "less_chattering"]
+    rows = []
+    for key, block in comps.items():
+        for c in block["rows"]:
+            rows.append({**c, "set": key, "gains_a": bracket_label(c, "a", gains), "gains_b": bracket_label(c, "b", gains)})
+    write_csv(rows, keys, path)
+
+
+def plot_ratios(comps, path):
+    rows = [(k, c) for k, b in comps.items() for c in b["rows"]]
+    fig, ax = plt.subplots(figsize=(10, 0.4 * max(len(rows), 4) + 1.5))
+    for i, (k, c) in enumerate(rows):
         color = "k" if c["resolved"] else "0.6"
-        ax.errorbar([c["median_ratio"]], [k], xerr=[[c["median_ratio"] - c["ci_low"]], [c["ci_high"] - c["median_ratio"]]],
-                    fmt="o", color=color)
+        m = c["median_ratio"]
+        ax.errorbar([m], [i - 0.12], xerr=[[m - c["ci_low"]], [c["ci_high"] - m]], fmt="o", color=color, ms=4)
+        if not math.isnan(c["sel_ci_low"]):
+            ax.errorbar([m], [i + 0.12], xerr=[[max(m - c["sel_ci_low"], 0)], [max(c["sel_ci_high"] - m, 0)]],
+                        fmt="s", color=color, ms=3, alpha=0.6)
     ax.axvline(1.0, color="r", lw=0.8)
-    ax.set_yticks(range(len(comp)), [f"{c['error_level']:.1e}: {c['law_a']} / {c['law_b']}" for c in comp], fontsize=7)
+    ax.set_yticks(range(len(rows)), [f"{k}: {c['level']:.2e}: {c['law_a']} / {c['law_b']}" for k, c in rows],
+                  fontsize=7)
     ax.set_xscale("log")
-    ax.set_xlabel("per-plant chattering ratio A/B: median and bootstrap 95% interval (grey: not resolved)")
+    ax.set_xlabel("held-out chattering ratio A/B: median; circles the fixed-choice 95% interval, squares with the "
+                  "selection (grey: not resolved)", fontsize=8)
     ax.invert_yaxis()
     fig.tight_layout()
     fig.savefig(path, dpi=100)
@@ -266,58 +323,79 @@ def plot_ratios(comp, path):
 
 
 def write(result, out_dir, say=print):
-    rows, held, scan = result["rows"], result["held"], result["scan"]
+    rows = result["rows"]
     pts = points(rows)
     laws = [law for law in COLORS if any(p["law"] == law for p in pts)]
     fronts = {law: front([p for p in pts if p["law"] == law]) for law in laws}
     fronts = {law: fr for law, fr in fronts.items() if fr}
     knees = {law: knee(fronts.get(law, [])) for law in laws}
-    comp = comparisons(rows, fronts)
-    keys = ["law", "point", "default", "runs", "tracked", "failed"] + sweep_grid.GAINS + \
+    flags, fl = design_flags(rows, pts), floors(rows)
+    on_front = {(law, p["point"]) for law, fr in fronts.items() for p in fr}
+    for p in pts:
+        k = (p["law"], p["point"])
+        p.update({"meets_disturbance_bound": flags[k], "floor_rms": fl.get(k, math.nan),
+                  "at_floor": at_floor(p, fl), "on_front": k in on_front})
+    keys = ["law", "point", "default", "runs", "tracked", "scored", "failed", "ill_conditioned", "near_singular",
+            "on_front", "meets_disturbance_bound", "at_floor", "floor_rms"] + sweep_grid.GAINS + \
         [k + s for k in SUMMARIZED for s in ("", "_p10", "_p90")]
     write_csv(pts, keys, out_dir / "points.csv")
-    write_csv(comp, list(comp[0]) if comp else ["error_level"], out_dir / "comparison.csv")
+    gains = {(p["law"], p["point"]): p for p in pts}
+    comparison_csv(result["comparisons"], gains, out_dir / "comparison.csv")
     plot_fronts(pts, fronts, knees, out_dir / "fronts.png")
-    plot_ratios(comp, out_dir / "ratios.png")
-    said = lines(result, pts, fronts, knees, comp, laws)
+    plot_ratios(result["comparisons"], out_dir / "ratios.png")
+    said = lines(result, pts, fronts, knees, laws, flags, fl, gains)
     (out_dir / "summary.md").write_text("# Chattering vs error: the gain sweep\n\n" + "\n".join(said) + "\n")
     say(f"  sweep report: {out_dir / 'summary.md'}, fronts.png, ratios.png, points.csv, comparison.csv")
     return said
 
 
-def lines(result, pts, fronts, knees, comp, laws):
-    rows, held, scan = result["rows"], result["held"], result["scan"]
-    n_ok = sum(r["status"] == "ok" for r in rows)
-    n_fail = sum(r["status"].startswith("failed") for r in rows)
-    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms) for the fronts, each gain point on "
-           f"the same {result['mc']} Monte-Carlo plants (Ia, Ic uniform within +-{100 * sweep_grid.SPREAD:g}% of nominal, "
-           f"a disturbance of std uniform in [0, {sweep_grid.DIST_MAX:g}] N.m band-limited to "
-           f"{cosim.BAND_LIMITED['disturbance_bandwidth']:g} Hz, a seed each); {len(held)} more under the held "
-           f"disturbance and {len(scan)} in the failure scan. {n_ok} tracked the step (every axis within "
-           f"{metrics.TRACK_TOL:g} rad over the last {metrics.TRACK_WINDOW:g} s), {len(rows) - n_ok - n_fail} did not, "
-           f"{n_fail} failed. Per gain point the median over the plants; a point is on a front only if it tracked on "
-           "every plant. Files: `results/sweep/runs.csv`, `points.csv`, `comparison.csv`, `rounds.csv`; figures "
-           "`fronts.png`, `ratios.png`.", "",
-           f"Rounds: every law may spend {result['budget']} gain points ({result['budget'] * result['mc']} runs); each "
-           f"round adds the log-space midpoints of neighbouring front points until the front's hypervolume in log error "
-           f"x log chattering changes by less than {100 * sweep_grid.HV_TOLERANCE:g}%:", ""]
+def lines(result, pts, fronts, knees, laws, flags, fl, gains):
+    rows, held, ho = result["rows"], result["held"], result["heldout"]
+    n_sc = sum(r["status"] == "ok" and r["condition"] == "well-conditioned" for r in rows)
+    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms), each with its conditioning "
+           f"probe, for the fronts: each gain point on the same {result['mc']} selection plants (Ia, Ic uniform within "
+           f"+-{100 * sweep_grid.SPREAD:g}% of nominal, a disturbance of std uniform in [0, {sweep_grid.DIST_MAX:g}] N.m "
+           f"band-limited to {cosim.BAND_LIMITED['disturbance_bandwidth']:g} Hz, a seed each); {len(ho)} on "
+           f"{result['heldout_plants']} held-out plants (another seed, {sweep_grid.HELDOUT_SEEDS} disturbance seeds "
+           f"each) for the comparisons; {len(held)} under the held disturbance. {n_sc} of the {len(rows)} front runs "
+           "are scored (tracked the step: every axis within "
+           f"{metrics.TRACK_TOL:g} rad over the last {metrics.TRACK_WINDOW:g} s; and well-conditioned). Per gain point "
+           "the median over its plants; a point is on a front only if every one of its runs is scored. Files: "
+           "`results/sweep/runs.csv`, `points.csv`, `comparison.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`.",
+           "", f"Rounds: every law spends exactly {result['budget']} gain points ({result['budget'] * result['mc']} runs) "
+           f"over {len({r['round'] for r in result['rounds']})} rounds; after each round it adds its share of what is "
+           "left: first one step past the points run where a front point sits on their edge, then the log-space "
+           "midpoints of neighbouring front points, then midpoints towards the nearest other points. The hypervolume "
+           f"(log error x log chattering) is taken up to {sweep_front.HV_MARGIN:g} decade beyond the law's first "
+           "front.", ""]
     out += rounds_lines(result["rounds"], laws)
-    out += ["", "| law | tracked on every plant | error range on the front [rad] | chattering range on the front [N.m] | "
-            "knee | knee: error, chattering | default: error, chattering |", "|---|---|---|---|---|---|---|"]
-    for law in fronts:
-        mine = [p for p in pts if p["law"] == law]
-        fr, kn = fronts[law], knees[law]
-        d = next(p for p in mine if p["default"])
-        partly = "" if d["tracked"] == 1.0 else f" (tracked on {100 * d['tracked']:.0f}%)"
-        out.append(f"| {law} | {sum(p['tracked'] == 1.0 for p in mine)} of {len(mine)} | {fr[0][ERR]:.2e} to "
-                   f"{fr[-1][ERR]:.2e} | {fr[-1][CHAT]:.2e} to {fr[0][CHAT]:.2e} | {label(kn)} | {kn[ERR]:.2e}, "
-                   f"{kn[CHAT]:.2e} | {d[ERR]:.2e}, {d[CHAT]:.2e}{partly} |")
-    out += ["", "### Paired comparisons at equal error", ""] + comparison_lines(comp, result["mc"])
-    out += ["", "### Failures and runs that did not track", ""] + failure_lines(rows + held + scan)
-    out += [""] + scan_lines(scan)
+    out += [""] + front_lines(pts, fronts, knees, flags, fl)
+    out += ["", f"- At the floor: a point's median chattering within {AT_FLOOR:g}x of the median floor of its plants "
+            "(the chattering figure of the torque that only cancels the disturbance, filtered over the whole record "
+            "and cut to 2-8 s): such a point is not told apart from a law that adds no chattering, and its ratios "
+            "measure the floor, not the law.",
+            "- Meeting the disturbance bound: the switching gain (K, or Ka) at or above max |tau_dist| on every plant "
+            "of the point (a sliding-mode design); below it the law no longer rejects the disturbance by sliding."]
+    for key, title in (("all", "all scored points"), ("design", "only points meeting the disturbance bound")):
+        out += ["", f"### Comparisons at equal error, {title}", ""]
+        if key == "all":
+            out += [f"Chosen on the selection plants: for each pair of laws up to {sweep_compare.LEVELS_PER_PAIR} "
+                    "common error levels inside both fronts; at a level each law's point interpolated along its front "
+                    "(between the bracketing front points, weight w of the upper, geometrically per plant). Evaluated "
+                    f"on the held-out plants: per run the chattering ratio, its median, the fixed-choice interval "
+                    f"({sweep_compare.BOOTSTRAP} cluster resamples of the held-out plants) and the interval with the "
+                    f"selection ({sweep_compare.SELECTION_BOOTSTRAP} resamples that also redraw the selection plants "
+                    "and re-derive the fronts and points; defined: the share of resamples whose fronts still reach "
+                    "the level). Resolved needs both intervals on one side of 1. Held-out runs that are not scored "
+                    "are left out of the ratios.", ""]
+        out += comparison_lines(result["comparisons"][key], gains, result["heldout_plants"])
+    out += ["", "### Outcomes and conditioning", ""] + conditioning_lines(rows + ho)
+    out += [""] + failure_lines(rows + held + ho)
+    out += ["", "### The sampled-data bound", ""] + mechanism_lines(rows, result["kb_limit"])
+    out += [""] + scan_lines(rows, {law: summary.start_values(law) for law in laws})
     out += ["", "### The paper's rise times", "",
             "Gain points whose median rise (10-90%, mean of the axes) is within 10% of the paper's:", ""] + rise_lines(pts)
     out += ["", "### Robustness: the held disturbance", "",
-            "The default and knee points of each law on the same plants with the paper's held disturbance (median "
-            "and 10-90% over the plants):", ""] + robustness_lines(pts, held)
+            "The default and knee points of each law on the selection plants with the paper's held disturbance "
+            "(median and 10-90% over the scored runs):", ""] + robustness_lines(pts, held)
     return out

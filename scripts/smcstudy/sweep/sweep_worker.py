@@ -1,12 +1,15 @@
 """Worker side of the gain sweep: one closed loop per task, in the container FMU of the
 law (plant and controller stepped Gauss-Seidel inside one FMU, as the study's master does,
-bit for bit), and its metrics.
+bit for bit), and its metrics; then the same loop again with the initial angle beta moved by
+one ulp (the conditioning probe, core/conditioning): a run whose metrics move beyond its
+tolerance is ill-conditioned, its numbers set by rounding, not by the law; a run that
+comes near the Euler angles' singularity is near-singular. Neither is scored.
 
 The container FMUs travel from the client to every worker inside a Dask worker plugin, are
 extracted once per worker and loaded and instantiated once per worker process; a run
 resets the instance and runs it. fmpy loads the FMU and makes the set-up calls; the loop
-calls its C functions through cffi: per step one fmi2DoStep and one fmi2GetReal of q and
-tau."""
+calls its C functions through cffi: per step one fmi2DoStep and one fmi2GetReal of q, tau
+and tau_dist."""
 
 import hashlib
 import io
@@ -23,13 +26,18 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
     fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free
 
+from smcstudy.core import conditioning
 from smcstudy.core import gains
+from smcstudy.core import inertia
 from smcstudy.core import metrics
 
 PLUGIN = "smc-fmu-loops"
-OUTPUTS = [f"plant.q[{i}]" for i in (1, 2, 3)] + [f"controller.tau[{i}]" for i in (1, 2, 3)]
+OUTPUTS = [f"plant.q[{i}]" for i in (1, 2, 3)] + [f"controller.tau[{i}]" for i in (1, 2, 3)] \
+    + [f"plant.tau_dist[{i}]" for i in (1, 2, 3)]
+NOUT = len(OUTPUTS)
 WARNING = 1  # fmi2OK = 0, fmi2Warning = 1; Discard, Error, Fatal end the run
 PLANT_PARAMETERS = ("Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth")
+PROBE_ANGLE = "plant.q0[2]"
 
 
 class FMUFailed(Exception):
@@ -83,6 +91,7 @@ class Loop:
         md = read_model_description(str(pathlib.Path(unzip_dir) / "modelDescription.xml"))
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.type = {v.name: v.type for v in md.modelVariables}
+        self.start = {v.name: v.start for v in md.modelVariables}
         self.messages = []
 
         def log(env, instance, status, category, message):
@@ -95,7 +104,8 @@ class Loop:
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip_dir),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="loop")
         self.lib = _FFI.dlopen(self.fmu.dll._name)  # the library fmpy loaded (same handle)
-        self.out_vr = _FFI.new("unsigned int[6]", [self.vr[n] for n in OUTPUTS])
+        self.out_vr = _FFI.new(f"unsigned int[{NOUT}]", [self.vr[n] for n in OUTPUTS])
+        self.filled = 0  # rows of the last run's trace (all, or up to a failure)
         self._shape = None
         self.state = "fresh"  # fresh, used (reset before the next run), failed (replaced)
         self.fmu.instantiate(callbacks=self.callbacks)
@@ -109,7 +119,8 @@ class Loop:
                 self.fmu.setReal(vr, [float(value)])
 
     def run(self, start_values, stop, step):
-        """q and tau at t_k = k step, k = 0..n (n = stop / step); FMUFailed on an FMU error."""
+        """q, tau and tau_dist at t_k = k step, k = 0..n (n = stop / step); FMUFailed on an
+        FMU error (self.trace() then holds the rows up to it)."""
         try:
             return self._run(start_values, stop, step)
         except FMUFailed:
@@ -140,9 +151,9 @@ class Loop:
         """The trace array, a pointer to each of its rows and the communication points,
         made once per loop length: the hot loop then only calls the two C functions."""
         if self._shape != (n, step):
-            self._out = np.empty((n + 1, 6))
+            self._out = np.empty((n + 1, NOUT))
             base = _FFI.cast("double*", _FFI.from_buffer(self._out))
-            self._rows = [base + 6 * k for k in range(n + 1)]
+            self._rows = [base + NOUT * k for k in range(n + 1)]
             self._times = [k * step for k in range(n)]
             self._shape = (n, step)
         return self._out, self._rows, self._times
@@ -151,13 +162,20 @@ class Loop:
         comp = _FFI.cast("void*", self.fmu.component)
         do_step, get_real, vr = self.lib.fmi2DoStep, self.lib.fmi2GetReal, self.out_vr
         out, rows, times = self._buffers(n, step)
-        if get_real(comp, vr, 6, rows[0]) > WARNING:
+        self.filled = 0
+        if get_real(comp, vr, NOUT, rows[0]) > WARNING:
             raise FMUFailed(self._why("fmi2GetReal at t = 0"))
-        for t, row in zip(times, rows[1:]):
+        for k, (t, row) in enumerate(zip(times, rows[1:]), 1):
+            self.filled = k
             if do_step(comp, t, step, 1) > WARNING:
                 raise FMUFailed(self._why(f"fmi2DoStep at t = {t:g}"))
-            get_real(comp, vr, 6, row)
+            get_real(comp, vr, NOUT, row)
+        self.filled = n + 1
         return out.copy()
+
+    def trace(self):
+        """The rows the last run filled."""
+        return self._out[:self.filled].copy()
 
     def _why(self, where):
         return f"{where} failed: " + ("; ".join(self.messages[-3:]) or "no message")
@@ -176,33 +194,60 @@ def loop(law, dirs=None):
     return _loops[d]
 
 
-def start_values(run):
+def start_values(run, probe_start=None):
+    """The container's start values of a run; `probe_start`: beta's start moved to it."""
     v = {f"plant.{k}": run[k] for k in PLANT_PARAMETERS}
     for g in gains.GAINS:
         if not math.isnan(run[g]):
             v.update({f"controller.{name}": run[g] for name in gains.variables(g)})
+    if probe_start is not None:
+        v[PROBE_ANGLE] = probe_start
     return v
 
 
 def evaluate(trace, step, target):
     t = np.arange(len(trace)) * step
-    m = metrics.compute({"time": t, "q": trace[:, :3], "tau": trace[:, 3:]}, target)
-    return m, metrics.tracked(t, trace[:, :3], target)
+    m = metrics.compute({"time": t, "q": trace[:, :3], "tau": trace[:, 3:6]}, target)
+    return metrics.resolved_row(m), metrics.tracked(t, trace[:, :3], target)
+
+
+def trajectory(trace, run, step):
+    """What the (possibly partial) trace says of the run's conditioning and its plant: the
+    least |sin beta|, the least eigenvalue of H(q) along it, the largest |tau_dist| and the
+    metric's floor (the chattering RMS of the torque that only cancels the disturbance)."""
+    beta = trace[:, 1]
+    out = {"min_sin_beta": float(np.min(np.abs(np.sin(beta)))),
+           "lambda_min": float(np.min(inertia.lambda_min(run["Ia"], run["Ic"], beta))),
+           "max_tau_dist": float(np.max(np.abs(trace[:, 6:9])))}
+    full = len(trace) > 2 / step + 2
+    out["floor_rms"] = metrics.floor(trace[:, 6:9], step)[0] if full else math.nan
+    return metrics.resolved_row(out)
+
+
+def measure(the_loop, values, run, stop, step, target):
+    """One closed loop -> (status, metrics, trajectory facts)."""
+    try:
+        trace = the_loop.run(values, stop, step)
+    except FMUFailed as e:  # an FMU error or Discard: recorded with its reason, on one line
+        return "failed: " + " ".join(str(e).split()), {}, trajectory(the_loop.trace(), run, step)
+    m, tracked = evaluate(trace, step, np.asarray(target))
+    return ("ok" if tracked else "not tracked"), m, trajectory(trace, run, step)
 
 
 def run_one(run, stop, step, target, dirs=None):
-    """The task: one run of the sweep -> its row (the run's fields, status, metrics; the
-    wall time and the worker in `seconds` and `worker`, which the tables leave out)."""
+    """The task: one run of the sweep and its probe -> its row (the run's fields, status,
+    metrics, conditioning; the wall time and the worker in `seconds` and `worker`, which
+    the tables leave out)."""
     t0 = time.perf_counter()
     row = dict(run)
     the_loop = loop(run["law"], dirs)  # no FMUs here is not a result: the task fails
-    try:
-        trace = the_loop.run(start_values(run), stop, step)
-        m, tracked = evaluate(trace, step, np.asarray(target))
-        row.update(m)
-        row["status"] = "ok" if tracked else "not tracked"
-    except FMUFailed as e:  # an FMU error or Discard: recorded with its reason, on one line
-        row["status"] = "failed: " + " ".join(str(e).split())
+    beta0 = float(the_loop.start[PROBE_ANGLE])
+    main = measure(the_loop, start_values(run), run, stop, step, target)
+    probe = measure(the_loop, start_values(run, conditioning.probe_start(beta0)), run, stop, step, target)
+    row["status"] = main[0]
+    row.update(main[1])
+    row.update(main[2])
+    row.update(conditioning.condition(main, probe))
     row["seconds"] = time.perf_counter() - t0
     row["worker"] = get_worker().address if dirs is None else "local"
     return row

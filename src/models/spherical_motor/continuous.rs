@@ -3,6 +3,7 @@
 //! indicator for the coordinate singularity, and the disturbance's hold boundaries as
 //! time events at which its next value is drawn, the values the steps use.
 
+use crate::math::Portable;
 use super::{disturbance, inertia, SphericalMotor};
 use crate::disturbance::Disturbance;
 use crate::dynamics::{self, Singular, SINGULARITY_THRESHOLD};
@@ -32,7 +33,7 @@ pub(super) fn held_from(x: f64) -> Result<Option<u64>, String> {
 pub(super) fn event_beta_from(flag: f64, beta: f64) -> Result<Option<f64>, String> {
     match flag {
         0.0 if beta == 0.0 => Ok(None),
-        1.0 if beta.sin().abs() > EVENT_THRESHOLD => Ok(Some(beta)),
+        1.0 if beta.sin_p().abs() > EVENT_THRESHOLD => Ok(Some(beta)),
         _ => Err(format!(
             "the last event's beta (flag {flag}, value {beta}) is not a saved event's: none (0, 0), or (1, beta) with |sin beta| above {EVENT_THRESHOLD:e}"
         )),
@@ -113,7 +114,7 @@ impl SphericalMotor {
         vars: &Vars,
         dist: &Vector3<f64>,
     ) -> Result<Vector3<f64>, String> {
-        let (s, c) = self.q[1].sin_cos();
+        let (s, c) = self.q[1].sin_cos_p();
         self.accelerations_sc(vars, dist, s, c)
     }
 
@@ -144,10 +145,10 @@ impl SphericalMotor {
     /// 2e-6 and stays negative past the multiple of pi, so that a solver that only
     /// compares the signs at its steps sees the crossing too.
     pub(super) fn singularity_indicator(&self, z: &mut [f64]) {
-        let s = self.q[1].sin();
+        let s = self.q[1].sin_p();
         // unwrap_or, not map_or(s, sin): the optimizer may evaluate sin on the payload of
         // None (an undefined value, which valgrind reports) before selecting.
-        let side = self.event_beta.unwrap_or(self.q[1]).sin().signum();
+        let side = self.event_beta.unwrap_or(self.q[1]).sin_p().signum();
         z[0] = side * s - EVENT_THRESHOLD;
     }
 
@@ -155,8 +156,8 @@ impl SphericalMotor {
     /// multiple of pi since the last one, or is within the indicator's threshold of it.
     fn singular_at_event(&self) -> Option<String> {
         let beta = self.q[1];
-        let s = beta.sin();
-        if let Some(b0) = self.event_beta.filter(|b0| b0.sin() * s <= 0.0) {
+        let s = beta.sin_p();
+        if let Some(b0) = self.event_beta.filter(|b0| b0.sin_p() * s <= 0.0) {
             return Some(
                 Singular {
                     beta,

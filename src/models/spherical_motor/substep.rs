@@ -2,6 +2,7 @@
 //! near the coordinate singularity (beta -> 0 or pi) the rates grow like 1 / sin^2 beta,
 //! and a fixed substep would step over the singularity or blow up.
 
+use crate::math::Portable;
 use crate::dynamics::{self, Coefficients, Inertia, Singular};
 use crate::model::StepResult;
 use nalgebra::Vector3;
@@ -94,7 +95,7 @@ pub struct Trig {
 
 impl Trig {
     pub fn of(angle: f64) -> Trig {
-        let (s, c) = angle.sin_cos();
+        let (s, c) = angle.sin_cos_p();
         Trig { angle, s, c }
     }
 }
@@ -315,7 +316,7 @@ pub fn advance(
     while done < dt {
         let breakdown = |done, moved, q: &Vector3<f64>| Failure::Breakdown {
             after: done,
-            sin_beta: q[1].sin(),
+            sin_beta: q[1].sin_p(),
             moved,
         };
         if *budget == 0 || h < shortest {
@@ -382,7 +383,7 @@ mod tests {
             straight += 1;
             assert!((fast.0 - checked.0).amax() < 1e-15, "{q} {dq}");
             assert!((fast.1 - checked.1).amax() < 1e-13, "{q} {dq}");
-            let (s, c) = fast.0[1].sin_cos();
+            let (s, c) = fast.0[1].sin_cos_p();
             assert!((fast.2.s - s).abs() < 1e-15 && (fast.2.c - c).abs() < 1e-15);
         }
         assert!(
