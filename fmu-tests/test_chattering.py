@@ -137,3 +137,15 @@ def test_tracking_is_judged_over_the_last_second():
     q[-500, 1] = TARGET[1]
     q[-1200, 1] += 2 * metrics.TRACK_TOL  # before the window: still tracked
     assert metrics.tracked(t, q, TARGET)
+
+
+def test_the_floor_is_the_disturbance_through_the_whole_record_filter(band_limited):
+    """The metric filters the whole record and cuts the window afterwards: the band-limited
+    disturbance alone (the floor) then scores near nothing, while the same steady window
+    filtered on its own puts its edges' transients into the band."""
+    _, d = band_limited
+    dt, record = 1e-3, d[:8001]
+    floor_rms, _ = metrics.floor(record, dt)
+    windowed_rms, _ = metrics.chattering(-record[2000:], dt)
+    assert floor_rms < 3e-5, floor_rms
+    assert windowed_rms > 5 * floor_rms, (windowed_rms, floor_rms)

@@ -2,12 +2,11 @@
 closed loops, rerun now, gives the committed rows of results/metrics.csv character for
 character (the sweep's rows: test_sweep.py). When it fails, the results are stale."""
 
-import csv
-import io
 import json
 
 import pytest
 
+import rerun_rows
 from smcstudy.core import cosim
 from smcstudy.study import study
 
@@ -35,10 +34,7 @@ def test_the_results_were_made_by_the_fmus_this_checkout_builds():
 @pytest.mark.parametrize("controller,scenario", SAMPLE)
 def test_committed_study_rows_are_reproduced(controller, scenario):
     lines = COMMITTED.read_text().splitlines()
-    header = next(csv.reader(lines[:1]))
     want = [line for line in lines[1:] if line.startswith(f"{controller},{scenario},")]
     assert len(want) == 1, stale(f"no row for {controller} {scenario}")
-    _, row = study.metrics_row(controller, scenario, cosim.STUDY_SCENARIOS[scenario])
-    buf = io.StringIO(newline="")
-    csv.DictWriter(buf, fieldnames=header).writerow(row)
-    assert buf.getvalue().rstrip("\r\n") == want[0], stale(f"{controller} {scenario} differs from a rerun")
+    assert rerun_rows.study_lines([f"{controller}/{scenario}"]) == want, \
+        stale(f"{controller} {scenario} differs from a rerun")

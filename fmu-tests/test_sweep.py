@@ -19,16 +19,16 @@ import pytest
 
 from smcstudy.core import cosim
 from smcstudy.core import gains
-from smcstudy.engines import orchestrations
-from smcstudy.sweep import sweep_worker
 from smcstudy.core import metrics
 from smcstudy.sweep import sweep
 from smcstudy.sweep import sweep_grid
 from smcstudy.study import summary
 
+import rerun_rows
 from conftest import cli, cli_env
 DASK = os.path.join(os.path.dirname(sys.executable), "dask")
-ARGS = ["--laws", "SMC", "SaturationSMC", "--mc", "4", "--budget", "24", "--rounds", "3", "--batch", "1"]
+ARGS = ["--laws", "SMC", "SaturationSMC", "--mc", "4", "--budget", "24", "--rounds", "3", "--batch", "1",
+        "--heldout", "0"]
 LIMIT = 240  # s, for anything the test waits for
 
 
@@ -88,9 +88,9 @@ def round0_ids():
 
 def test_sweep_on_a_real_cluster_survives_a_killed_worker(cluster, tmp_path):
     address, workers = cluster
-    out = tmp_path / "sweep"
+    out, work = tmp_path / "sweep", tmp_path / "work"
     timings = tmp_path / "timings.csv"
-    cmd = cli("sweep", "--scheduler", address, "--out", str(out),
+    cmd = cli("sweep", "--scheduler", address, "--out", str(out), "--work", str(work),
               "--timings", str(timings), "--no-report") + ARGS
     ids = round0_ids()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=cli_env())
@@ -105,7 +105,7 @@ def test_sweep_on_a_real_cluster_survives_a_killed_worker(cluster, tmp_path):
         assert time.monotonic() - t0 < LIMIT, "the sweep does not progress on both workers"
         time.sleep(0.05)
     workers[0].send_signal(signal.SIGKILL)
-    killed_at = len(rows_in(out / "runs.csv"))
+    killed_at = len(rows_in(work / "runs.csv"))
     log, _ = p.communicate(timeout=LIMIT)
     assert p.returncode == 0, log
     rows = rows_in(out / "runs.csv")
@@ -130,10 +130,11 @@ def test_sweep_runs_equal_the_study_master(tmp_path):
     and gains: the same metrics (the container steps the same FMUs in the same order)."""
     out = tmp_path / "sweep"
     args = sweep.parse(["--laws", "SaturationSMC", "FuzzySMC", "--mc", "2", "--budget", "1", "--rounds", "1",
-                        "--out", str(out), "--timings", str(tmp_path / "t.csv"), "--no-report", "--workers", "2"])
+                        "--out", str(out), "--work", str(tmp_path / "work"), "--timings", str(tmp_path / "t.csv"),
+                        "--no-report", "--workers", "2", "--heldout", "0"])
     rows = sweep.run(args)["rows"]
     target = np.array([summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
-    ok = [r for r in rows if r["status"] == "ok"]
+    ok = [r for r in rows if not r["status"].startswith("failed")]  # runs with metrics
     picked = [ok[0], ok[len(ok) // 2], ok[-1]]
     assert len({r["law"] for r in picked}) == 2
     for r in picked:
@@ -141,7 +142,7 @@ def test_sweep_runs_equal_the_study_master(tmp_path):
         plant["disturbance_seed"] = int(r["disturbance_seed"])
         plant["disturbance_kind"] = int(r["disturbance_kind"])
         values = {v: r[g] for g in gains.GAINS if not math.isnan(r[g]) for v in gains.variables(g)}
-        m = metrics.compute(cosim.closed_loop(r["law"], plant, values), target)
+        m = metrics.resolved_row(metrics.compute(cosim.closed_loop(r["law"], plant, values), target))
         for k in ("rms_error_late", "chattering_rms", "chattering_tv", "peak_torque", "rise_time_mean"):
             assert r[k] == m[k], (r["run_id"], k, r[k], m[k])
 
@@ -157,49 +158,32 @@ def test_a_half_written_row_is_cut_and_its_run_redone(tmp_path):
     assert path.read_text() == "run_id,status\nSMC/0/0,ok\n"
 
 
-COMMITTED = cosim.ROOT / "results" / "sweep" / "runs.csv"
-
-
 def test_committed_sweep_rows_are_reproduced_byte_for_byte(tmp_path):
-    """A few committed rows of results/sweep/runs.csv (fronts, held, scan), rerun with the
-    FMUs built from this checkout and written as the sweep writes them: the same bytes. If
-    this fails, the committed results are stale: rerun the main job (./scripts/run.sh)."""
-    with open(COMMITTED, newline="") as f:
-        lines = f.read().splitlines()
-    rows = list(csv.DictReader(lines))
-    kinds = [[r for r in rows if r["run_id"].startswith(p)] for p in ("smooth/", "held/", "scan/")]
-    picked = [k[i] for k in kinds if k for i in (0, len(k) // 2, -1)]
-    dirs = {}
-    for law in {r["law"] for r in picked}:
-        import zipfile
-        d = tmp_path / law
-        with zipfile.ZipFile(orchestrations.build_container(law)) as z:
-            z.extractall(d)
-        dirs[law] = d
-    target = [summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)]
-    for r in picked:
-        run = sweep._typed({k: r[k] for k in sweep.FIELDS[:sweep.FIELDS.index("status")]})
-        run["default"] = r["default"] == "True"
-        for k in ("point", "mc", "disturbance_seed", "disturbance_kind"):
-            run[k] = int(run[k])
-        got = [_line(sweep_worker.run_one(run, cosim.STOP, cosim.STEP, target, dirs)) for _ in range(2)]
-        want = lines[[i for i, x in enumerate(lines) if x.startswith(r["run_id"] + ",")][0]]
-        assert got[0] == got[1], "a rerun in one process gives the same bytes"
-        assert got[0] == want, (f"{r['run_id']}: the committed row differs from a rerun with these FMUs; "
-                                "regenerate results/ with ./scripts/run.sh")
+    """A few committed rows of results/sweep/runs.csv (fronts, held-out, held), rerun with
+    the FMUs built from this checkout and written as the sweep writes them: the same bytes,
+    twice. If this fails, the committed results are stale: rerun the main job
+    (./scripts/run.sh)."""
+    lines, rows = rerun_rows.committed(rerun_rows.SWEEP_ROWS)
+    ids = sample_ids(rows)
+    want = [next(x for x in lines if x.startswith(i + ",")) for i in ids]
+    for _ in range(2):
+        got = rerun_rows.sweep_lines(ids, tmp_path)
+        for i, g, w in zip(ids, got, want):
+            assert g == w, f"{i}: the committed row differs from a rerun with these FMUs; regenerate results/"
 
 
-def _line(row):
-    buf = io.StringIO(newline="")
-    csv.DictWriter(buf, fieldnames=sweep.FIELDS, extrasaction="ignore").writerow(row)
-    return buf.getvalue().rstrip("\r\n")
+def sample_ids(rows):
+    """First, middle and last run of each kind (front, held-out, held disturbance)."""
+    kinds = [[r for r in rows if r["run_id"].startswith(p)] for p in ("smooth/", "heldout/", "held/")]
+    return [k[i]["run_id"] for k in kinds if k for i in (0, len(k) // 2, -1)]
 
 
-SMALL = ["--laws", "SMC", "--mc", "2", "--budget", "2", "--rounds", "1", "--batch", "1", "--no-report"]
+SMALL = ["--laws", "SMC", "--mc", "2", "--budget", "2", "--rounds", "1", "--batch", "1", "--no-report",
+         "--heldout", "0"]
 
 
 def sweep_cmd(address, out, extra=()):
-    return cli("sweep", "--scheduler", address, "--out", str(out),
+    return cli("sweep", "--scheduler", address, "--out", str(out), "--work", str(out) + "-work",
                "--timings", str(out) + "-timings.csv") + SMALL + list(extra)
 
 
@@ -217,16 +201,16 @@ def test_a_second_sweep_on_the_same_cluster_runs_like_the_first(cluster, tmp_pat
 def test_a_lost_scheduler_leaves_its_runs_undone(tmp_path):
     """The scheduler killed mid-sweep: the sweep stops with a one-line error, no row records
     the lost runs as results, and a rerun on a new cluster runs exactly the rest."""
-    out = tmp_path / "sweep"
+    out, work = tmp_path / "sweep", tmp_path / "work"
     bigger = ["--laws", "SMC", "SaturationSMC", "--mc", "8", "--budget", "4", "--rounds", "1", "--batch", "1",
-              "--no-report"]
+              "--no-report", "--heldout", "0", "--work", str(work)]
     first = _ClusterProcs(tmp_path / "c1")
     try:
         cmd = cli("sweep", "--scheduler", first.address, "--out", str(out),
                   "--timings", str(tmp_path / "t.csv")) + bigger
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=cli_env())
         t0 = time.monotonic()
-        while len(rows_in(out / "runs.csv")) < 4:
+        while len(rows_in(work / "runs.csv")) < 4:
             assert p.poll() is None, p.communicate()
             assert time.monotonic() - t0 < LIMIT
             time.sleep(0.02)
@@ -238,7 +222,7 @@ def test_a_lost_scheduler_leaves_its_runs_undone(tmp_path):
     # Dask's client logs its lost connection; the sweep ends with its own one line.
     last = err.strip().splitlines()[-1]
     assert "Traceback" not in err and last.startswith("sweep: ") and "lost" in last, err
-    rows = rows_in(out / "runs.csv")
+    rows = rows_in(work / "runs.csv")
     # Only the FMUs' own failures are results (the singularity), never the lost connection.
     infra = ("ancelled", "scheduler", "KilledWorker", "CommClosed", "connection")
     assert not [r for r in rows if any(w in r["status"] for w in infra)], [r["status"] for r in rows]
@@ -281,31 +265,35 @@ def test_resume_redoes_rows_that_do_not_belong_to_the_sweep(tmp_path):
     """Rows of a sweep with another seed (no config.json to tell), a row cut short in the
     middle and a line opened with a stray quote: each of those runs is redone, the rest kept."""
     local = ["--laws", "SMC", "--mc", "2", "--budget", "2", "--rounds", "1", "--workers", "1", "--no-report",
-             "--timings", str(tmp_path / "t.csv")]
+             "--timings", str(tmp_path / "t.csv"), "--heldout", "0"]
     seven, other = tmp_path / "seven", tmp_path / "other"
-    sweep.run(sweep.parse(local + ["--out", str(seven), "--seed", "7"]))
-    sweep.run(sweep.parse(local + ["--out", str(other), "--seed", "2016"]))
+
+    def at(d):
+        return ["--out", str(d), "--work", str(d / "work")]
+    sweep.run(sweep.parse(local + at(seven) + ["--seed", "7"]))
+    sweep.run(sweep.parse(local + at(other) + ["--seed", "2016"]))
     want = (seven / "runs.csv").read_bytes()
-    lines = (other / "runs.csv").read_text().splitlines()
+    lines = (other / "work" / "runs.csv").read_text().splitlines()
     ids = [line.split(",")[0] for line in lines[1:]]
     # The other seed's rows, one of them cut short and one opened by a quote.
     lines[2] = lines[2][: len(lines[2]) // 2]
     lines[3] = '"' + lines[3]
-    (seven / "runs.csv").write_text("\n".join(lines) + "\n")
-    (seven / "config.json").unlink()
+    (seven / "work" / "runs.csv").write_text("\n".join(lines) + "\n")
+    (seven / "work" / "config.json").unlink()
     say = []
-    sweep.run(sweep.parse(local + ["--out", str(seven), "--seed", "7"]), say=say.append)
+    sweep.run(sweep.parse(local + at(seven) + ["--seed", "7"]), say=say.append)
     assert (seven / "runs.csv").read_bytes() == want
     assert any(f"{len(ids) - 2} runs done before" in s for s in say), say
     assert any(f"  {len(ids)} runs run now" in s for s in say), say
 
 
 @pytest.mark.parametrize("bad", [["--mc", "0"], ["--mc", "-1"], ["--workers", "0"], ["--batch", "0"],
-                                 ["--seed", "-1"], ["--budget", "0"], ["--rounds", "0"], ["--mc", "x"]])
+                                 ["--seed", "-1"], ["--budget", "0"], ["--rounds", "0"], ["--mc", "x"],
+                                 ["--heldout", "1"], ["--heldout", "-2"]])
 def test_bad_options_end_in_one_line_before_anything_is_written(tmp_path, bad):
     out = tmp_path / "sweep"
-    cmd = cli("sweep", "--out", str(out), "--no-report") + bad
+    cmd = cli("sweep", "--out", str(out), "--work", str(tmp_path / "work"), "--no-report") + bad
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=60, env=cli_env())
     assert r.returncode == 2, r.stdout + r.stderr
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
-    assert not out.exists()
+    assert not out.exists() and not (tmp_path / "work").exists()

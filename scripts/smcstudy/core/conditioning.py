@@ -1,18 +1,21 @@
 """The conditioning probe of a closed loop: the same run with beta's start moved by one ulp.
 
 A loop whose metrics then move by more than PROBE_TOL (relative), or whose outcome changes,
-is ill-conditioned: its numbers are set by rounding (and so by the CPU a library's code
-path was chosen for), not by the law, and it is not scored. A loop that comes within
-SINGULAR_SIN of the Euler angles' singularity is near-singular, and not scored either.
-Metrics are kept at metrics.SIGNIFICANT (5) digits, so a well-conditioned run moves by 0
-or one unit of the 5th digit (< 1e-4): the tolerance is ten times that."""
+is ill-conditioned: at the resolution the comparisons use its numbers are set by rounding,
+not by the law, and it is not scored. A loop that comes within SINGULAR_SIN of the Euler
+angles' singularity is near-singular, and not scored either. A well-conditioned loop moves
+by 0 or one unit of the 5th digit kept (metrics.SIGNIFICANT); a sliding loop whose switching
+pattern is chaotic moves its chattering figures by up to a few percent (FuzzySMC with a
+strong fuzzy term: 1-3% was measured), which still resolves the comparisons (their
+intervals span 10% and more); a tumbling rotor moves them by O(1). PROBE_TOL = 5% sits
+between."""
 
 import math
 import re
 
 PROBED = ("rms_error_late", "rms_error", "chattering_rms", "chattering_tv", "chattering_rms_step",
           "rise_time_mean", "peak_torque", "torque_tv")
-PROBE_TOL = 1e-3
+PROBE_TOL = 0.05
 # Near-singular: |sin beta| below this anywhere in the run (det H = Ia^2 Ic sin^2 beta is
 # then 100x below its value at beta = pi/2).
 SINGULAR_SIN = 0.1

@@ -54,13 +54,13 @@ def highpass(x, dt, cutoff=CHATTER_CUTOFF):
 def rms(x):
     """Root mean square of all of x, by an exactly rounded sum."""
     x = np.asarray(x, dtype=float).ravel()
-    return math.sqrt(math.fsum(x * x) / x.size)
+    return math.sqrt(math.fsum((x * x).tolist()) / x.size)
 
 
 def total_variation(x, dt):
     """Total variation of x (samples along axis 0) summed over columns, per second."""
     x = np.asarray(x, dtype=float)
-    return math.fsum(np.abs(np.diff(x, axis=0)).ravel()) / (dt * (len(x) - 1))
+    return math.fsum(np.abs(np.diff(x, axis=0)).ravel().tolist()) / (dt * (len(x) - 1))
 
 
 def band_stats(hp, dt):
@@ -132,7 +132,7 @@ def compute(r, target, settle_from=STEP_WINDOW):
         "chattering_tv": tv_late,
         "chattering_rms_step": rms_step,
         "chattering_tv_step": tv_step,
-        "torque_tv": math.fsum(np.abs(np.diff(tau[late], axis=0)).ravel()) / (t[-1] - t[late][0]),
+        "torque_tv": math.fsum(np.abs(np.diff(tau[late], axis=0)).ravel().tolist()) / (t[-1] - t[late][0]),
     }
 
 

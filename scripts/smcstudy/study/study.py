@@ -205,11 +205,15 @@ def plot_bars(table):
             ("rise_time_mean", "rise time 10-90% [s]", False, list(SCENARIOS))]):
         width = 0.8 / len(scen)
         for j, s in enumerate(scen):
-            vals = [next(r[key] for r in table if r["controller"] == c and r["scenario"] == s) for c in LAWS]
-            ax[k].bar(x + (j - (len(scen) - 1) / 2) * width, vals, width, label=s)
+            rows = [next(r for r in table if r["controller"] == c and r["scenario"] == s) for c in LAWS]
+            bars = ax[k].bar(x + (j - (len(scen) - 1) / 2) * width, [r[key] for r in rows], width, label=s)
+            for b, r in zip(bars, rows):  # not scored: hatched, never compared
+                if not scored(r):
+                    b.set_hatch("xx")
+                    b.set_alpha(0.4)
         ax[k].set_xticks(x, LAWS, rotation=15)
         ax[k].legend(fontsize=7)
-        ax[k].set_title(label)
+        ax[k].set_title(label + "\n(hatched: not scored)", fontsize=9)
         if log:
             ax[k].set_yscale("log")
     fig.tight_layout()
@@ -231,7 +235,10 @@ def phi_sweep():
                                                              "2-8 s [N.m]"),
                                           ("rms_error_late", "RMS error 2-8 s [rad]"),
                                           ("rise_time_mean", "rise time [s]")]):
-            ax[k].plot([r["phi"] for r in sel], [r[key] for r in sel], "o-", label=s)
+            line, = ax[k].plot([r["phi"] for r in sel], [r[key] for r in sel], "-", label=s)
+            for r in sel:  # filled: scored; open: not tracked or not well-conditioned
+                ax[k].plot([r["phi"]], [r[key]], "o", color=line.get_color(),
+                           markerfacecolor=line.get_color() if scored(r) else "none")
             ax[k].set_xscale("log")
             ax[k].set_xlabel("boundary layer phi [rad/s]")
             ax[k].set_title(label)
@@ -241,7 +248,7 @@ def phi_sweep():
     ax[2].axhline(paper, color="k", ls=":", label=f"paper: {paper:g} s")
     ax[2].legend()
     k = summary.axes(summary.start_values("SaturationSMC"), "K")
-    fig.suptitle(f"SaturationSMC: boundary layer thickness sweep (K = {k} N.m)")
+    fig.suptitle(f"SaturationSMC: boundary layer thickness sweep (K = {k} N.m; open markers: not scored)")
     fig.tight_layout()
     fig.savefig(RESULTS / "boundary_layer_sweep.png", dpi=100)
     plt.close(fig)

@@ -229,8 +229,9 @@ def chattering_claims(table):
                      f"the attenuation methods less. Measured: " + (", ".join(f"{c} {rms[c]:.2e}" for c in above) or "-")
                      + f" N.m{'; at the floor: ' + ', '.join(at) if at else ''}. "
                      + ("Agrees." if agrees else "Does not show it." if "SMC" in ok else "SMC is not scored here.")
-                     + f" The floor here (the torque that only cancels the disturbance, through the metric): {fl:.2e} "
-                     f"N.m; yardstick {Y}: {rms[Y]:.2e} N.m." + not_scored(table, s, C))
+                     + (f" The floor here (the torque that only cancels the disturbance, through the metric): {fl:.2e} "
+                        "N.m" if fl > 0 else " No disturbance here, so no floor but the yardstick's")
+                     + f"; yardstick {Y}: {rms[Y]:.2e} N.m." + not_scored(table, s, C))
         if at:
             lines.append(f"  {', '.join(f'{c} ({rms[c]:.2e} N.m)' for c in at)} {'is' if len(at) == 1 else 'are'} "
                          f"within 2x of the floor or the yardstick (the larger, {bar / 2:.2e} N.m): at the floor, not "

@@ -376,13 +376,15 @@ def heldout(runner, args, rows, nominal, say):
     plans = {}
     for key, design in (("all", False), ("design", True)):
         comps, fronts, dropped = sc.plan(sel, args.laws, design)
-        plans[key] = (comps, sc.selection_resamples(sel, args.laws, comps, design), dropped)
+        plans[key] = (comps, sc.selection_resamples(sel, args.laws, comps, design),
+                      {"dropped": dropped, "apart": sc.apart(fronts, args.laws),
+                       "without_front": [law for law in args.laws if not fronts[law]]})
     need = {}
     for comps, res, _ in plans.values():
         for law, ps in sc.needed(comps, res).items():
             need.setdefault(law, set()).update(ps)
     if not args.heldout or not need:
-        return {k: {"rows": [], "dropped": d, "planned": len(c)} for k, (c, _, d) in plans.items()}, []
+        return {k: {"rows": [], "planned": len(c), **d} for k, (c, _, d) in plans.items()}, []
     plants = sweep_grid.plants(args.heldout, args.seed + sweep_grid.HELDOUT_SEED_OFFSET, nominal,
                                sweep_grid.HELDOUT_SEEDS)
     by_point = {law: {int(r["point"]): r for r in rows[law]} for law in args.laws}
@@ -394,8 +396,8 @@ def heldout(runner, args, rows, nominal, say):
     got = runner.rows(runs)
     held = {law: sc.Table([r for r in got if r["law"] == law]) for law in need}
     out = {}
-    for key, (comps, res, dropped) in plans.items():
-        out[key] = {"rows": sc.evaluate(held, comps, res), "dropped": dropped, "planned": len(comps)}
+    for key, (comps, res, facts) in plans.items():
+        out[key] = {"rows": sc.evaluate(held, comps, res), "planned": len(comps), **facts}
     return out, got
 
 

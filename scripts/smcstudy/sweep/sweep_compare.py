@@ -1,7 +1,7 @@
 """Laws compared at equal error, on plants the choice was not made on.
 
 Selection: on the selection plants (the sweep's fronts) each pair of laws gets common error
-levels inside both fronts' spans; at a level each law's point is interpolated along its
+levels inside both fronts' spans (at fixed positions in the shared span); at a level each law's point is interpolated along its
 front (geometrically, between the two front points that bracket the level, per plant with
 the same weight), so the compared median errors are equal up to the interpolation; a pair
 whose medians still differ by more than MATCH is not listed.
@@ -20,10 +20,14 @@ import numpy as np
 from smcstudy.sweep.sweep_front import CHAT, ERR, front, gains_of, scored
 
 MATCH = 1.1  # compared median errors within 10% of each other
+FLOOR_FACTOR = 2.0  # a chattering figure within 2x of the floor reads "at the floor"
 LEVELS_PER_PAIR = 3
 END_SLACK = 1.05  # a level within 5% beyond a front's end uses the end point
 BOOTSTRAP, SELECTION_BOOTSTRAP, SEED = 2000, 2000, 28
 DEFINED = 0.95  # the selection interval needs the comparison defined in 95% of resamples
+# Held-out runs are made for the bracketing points a comparison's selection resamples use at
+# least this often; a resample that needs a rarer point is undefined.
+MIN_SHARE = 0.1
 # The switching gain of each law, against the disturbance bound (sliding-mode design).
 SWITCHING = {"SMC": "K", "SaturationSMC": "K", "PDParallelSMC": "Ka", "FuzzySMC": "Ka"}
 
@@ -46,6 +50,7 @@ class Table:
         self.err = np.where(self.ok, get(ERR), np.nan)
         self.chat = np.where(self.ok, get(CHAT), np.nan)
         self.dist = get("max_tau_dist")
+        self.floor = get("floor_rms")
         self.cluster = np.array([int(by[self.points[0]][m].get("plant", m)) for m in mcs]) if mcs else np.array([])
         self.gains = {p: gains_of(by[p][mcs[0]]) for p in self.points}
         self.default = {p: by[p][mcs[0]]["default"] for p in self.points}
@@ -74,16 +79,32 @@ def span(fr):
     return fr[0][ERR] / END_SLACK, fr[-1][ERR] * END_SLACK
 
 
-def levels(fa, fb):
-    """Common error levels of two fronts: LEVELS_PER_PAIR log-spaced over the overlap of
-    their spans (one at its centre if the overlap is narrow), none if they do not meet."""
+def overlap(fa, fb):
+    """(low, high) of the error span two fronts share, or None."""
     lo = max(span(fa)[0], span(fb)[0])
     hi = min(span(fa)[1], span(fb)[1])
-    if lo > hi:
+    return (lo, hi) if lo <= hi else None
+
+
+def level_at(fa, fb, position):
+    """The error level at `position` in [0, 1] (in log) of the two fronts' shared span (its
+    centre if the span is narrower than MATCH), or None if they share none."""
+    o = overlap(fa, fb)
+    if o is None:
+        return None
+    lo, hi = o
+    return math.sqrt(lo * hi) if hi / lo < MATCH else lo * (hi / lo) ** position
+
+
+def positions(fa, fb):
+    """Where the common levels sit in the shared span: the centres of LEVELS_PER_PAIR equal
+    parts (in log), away from its ends, or one at its centre if the span is narrow."""
+    o = overlap(fa, fb)
+    if o is None:
         return []
-    if hi / lo < MATCH:
-        return [math.sqrt(lo * hi)]
-    return [lo * (hi / lo) ** (k / (LEVELS_PER_PAIR - 1)) for k in range(LEVELS_PER_PAIR)]
+    if o[1] / o[0] < MATCH:
+        return [0.5]
+    return [(k + 0.5) / LEVELS_PER_PAIR for k in range(LEVELS_PER_PAIR)]
 
 
 def bracket(fr, level):
@@ -119,7 +140,8 @@ def plan(sel, laws, design=False):
         for b in laws[i + 1:]:
             if not (fronts[a] and fronts[b]):
                 continue
-            for e in levels(fronts[a], fronts[b]):
+            for pos in positions(fronts[a], fronts[b]):
+                e = level_at(fronts[a], fronts[b], pos)
                 ba, bb = bracket(fronts[a], e), bracket(fronts[b], e)
                 if ba is None or bb is None:
                     continue
@@ -128,36 +150,73 @@ def plan(sel, laws, design=False):
                 if max(ea, eb) / min(ea, eb) > MATCH:
                     dropped += 1
                     continue
-                out.append({"law_a": a, "law_b": b, "level": e, "bracket_a": ba, "bracket_b": bb,
-                            "sel_error_a": ea, "sel_error_b": eb})
+                out.append({"law_a": a, "law_b": b, "level": e, "position": pos, "bracket_a": ba, "bracket_b": bb,
+                            "sel_error_a": ea, "sel_error_b": eb,
+                            "floor_a": at_floor(sel[a], ba), "floor_b": at_floor(sel[b], bb)})
     return out, fronts, dropped
 
 
+def at_floor(table, br):
+    """Whether the interpolated point's median chattering is within FLOOR_FACTOR of its
+    plants' median floor (then its ratios measure the floor, not the law)."""
+    chat = float(np.nanmedian(virtual(table, br, "chat")))
+    return chat <= FLOOR_FACTOR * float(np.nanmedian(table.floor[table.index[br[0]]]))
+
+
+def apart(fronts, laws):
+    """The pairs of laws whose fronts share no error level: [(a, b, a's error span, b's)]
+    (not comparable at equal error on these runs)."""
+    out = []
+    for i, a in enumerate(laws):
+        for b in laws[i + 1:]:
+            fa, fb = fronts.get(a), fronts.get(b)
+            if fa and fb and overlap(fa, fb) is None:
+                out.append((a, b, (fa[0][ERR], fa[-1][ERR]), (fb[0][ERR], fb[-1][ERR])))
+    return out
+
+
 def selection_resamples(sel, laws, comps, design=False):
-    """For each selection resample: per comparison the two brackets re-derived at its level
-    (None where a front no longer reaches it)."""
+    """For each selection resample: per comparison the two brackets re-derived at the level
+    at the comparison's position in the resampled fronts' shared span (None where they no
+    longer share one)."""
     n = next(iter(sel.values())).ok.shape[1]
     rng = np.random.Generator(np.random.PCG64(SEED))
     out = []
     for _ in range(SELECTION_BOOTSTRAP):
         idx = rng.integers(0, n, n)
         fronts = {law: sel[law].summary(law, idx, design) for law in laws}
-        out.append([(bracket(fronts[c["law_a"]], c["level"]), bracket(fronts[c["law_b"]], c["level"]))
-                    for c in comps])
+        row = []
+        for c in comps:
+            fa, fb = fronts[c["law_a"]], fronts[c["law_b"]]
+            e = level_at(fa, fb, c["position"]) if fa and fb else None
+            row.append((bracket(fa, e), bracket(fb, e)) if e is not None else (None, None))
+        out.append(row)
     return out
 
 
-def needed(comps, resamples):
+def needed(comps, resamples, share=None):
     """{law: set of points} the held-out plants must run: every bracketing point of the
-    comparisons and of their selection resamples."""
+    comparisons, and those of their selection resamples that at least `share` of a
+    comparison's resamples use (MIN_SHARE; a resample that needs a rarer point counts as
+    undefined)."""
+    share = MIN_SHARE if share is None else share
     need = {}
     for k, c in enumerate(comps):
-        brs = [(c["bracket_a"], c["bracket_b"])] + [r[k] for r in resamples]
-        for ba, bb in brs:
-            for law, br in ((c["law_a"], ba), (c["law_b"], bb)):
+        counts = {}
+        for r in resamples:
+            for law, br in ((c["law_a"], r[k][0]), (c["law_b"], r[k][1])):
                 if br is not None:
-                    need.setdefault(law, set()).update({br[0], br[1]})
+                    for p in {br[0], br[1]}:
+                        counts[law, p] = counts.get((law, p), 0) + 1
+        keep = {key for key, n in counts.items() if n >= share * len(resamples)}
+        keep |= {(c["law_a"], p) for p in c["bracket_a"][:2]} | {(c["law_b"], p) for p in c["bracket_b"][:2]}
+        for law, p in keep:
+            need.setdefault(law, set()).add(p)
     return need
+
+
+def _available(held, law, br):
+    return br is not None and law in held and br[0] in held[law].index and br[1] in held[law].index
 
 
 def _ratio(held, c, ba, bb, key):
@@ -193,7 +252,7 @@ def evaluate(held, comps, resamples):
         sel = []
         for r in resamples:
             ba, bb = r[k]
-            if ba is None or bb is None:
+            if not (_available(held, c["law_a"], ba) and _available(held, c["law_b"], bb)):
                 continue
             rr = _ratio(held, c, ba, bb, "chat")
             sel.append(_cluster_medians(rr, ha.cluster, rng, 1)[0])
@@ -213,11 +272,11 @@ def evaluate(held, comps, resamples):
 
 
 def verdict(c):
-    """Resolved only where both intervals exclude 1 on the same side (and the comparison is
-    defined in DEFINED of the selection resamples)."""
+    """Resolved only where both intervals exclude 1 on the same side, the comparison is
+    defined in DEFINED of the selection resamples, and neither point is at the floor."""
     lower = c["ci_high"] < 1 and c["sel_ci_high"] < 1
     upper = c["ci_low"] > 1 and c["sel_ci_low"] > 1
-    resolved = (lower or upper) and c["defined"] >= DEFINED
+    resolved = (lower or upper) and c["defined"] >= DEFINED and not (c["floor_a"] or c["floor_b"])
     better = (c["law_a"] if lower else c["law_b"]) if resolved else ""
     return {"resolved": resolved, "less_chattering": better}
 

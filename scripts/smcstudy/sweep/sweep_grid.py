@@ -12,6 +12,7 @@ the same numbers on every machine."""
 
 import hashlib
 import json
+import pathlib
 
 import numpy as np
 
@@ -19,18 +20,19 @@ from smcstudy.core import cosim
 from smcstudy.core import decimals
 from smcstudy.core.gains import GAINS, variables
 
+PACKAGE = pathlib.Path(__file__).resolve().parents[1]  # smcstudy/
 # law -> {gain: (low, high, points)} of round 0; every gain is set on all three axes.
 GRIDS = {
     "SMC": {"K": (0.03, 10.0, 8)},
     "SaturationSMC": {"K": (0.1, 10.0, 4), "phi": (0.01, 30.0, 5)},
     "PDParallelSMC": {"Ka": (0.01, 3.0, 4), "Kb": (0.01, 10.0, 4)},
-    "FuzzySMC": {"Ka": (0.01, 3.0, 3), "Kf": (0.05, 10.0, 3), "Ge": (0.3, 10.0, 3)},
+    "FuzzySMC": {"Ka": (0.01, 3.0, 3), "Kf": (0.05, 10.0, 3), "Ge": (0.3, 10.0, 2)},
 }
 # PDParallelSMC's Kb scan at its default Ka (round 0): where its failures begin.
 SCAN_KB = (1.0, 10.0, 7)
 # Gain points per law over all rounds (round 0 included), the same for every law, and the
 # number of rounds (round 0 included): every law spends exactly BUDGET x plants runs.
-BUDGET = 36
+BUDGET = 28
 ROUNDS = 4
 # How far refinement may extend a gain past the round-0 grid (docs/sweep.md): a switching
 # gain or K, Ka up to 10 N.m (6x the largest torque the step needs) and down to 1e-3 N.m
@@ -105,11 +107,22 @@ def fmu_digest(laws):
     return h.hexdigest()[:16]
 
 
+# The code that turns a run into its row: a change to it makes the earlier rows another sweep's.
+ROW_CODE = ("sweep/sweep_worker.py", "core/metrics.py", "core/conditioning.py", "core/inertia.py", "core/gains.py")
+
+
+def code_digest():
+    h = hashlib.sha256()
+    for name in ROW_CODE:
+        h.update((PACKAGE / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def config(laws, mc, seed, budget=BUDGET, rounds=ROUNDS):
     """What identifies a sweep's runs: a resumed sweep must have the same."""
     c = {"laws": laws, "mc": mc, "seed": seed, "grids": {k: GRIDS[k] for k in laws}, "budget": budget,
          "rounds": rounds, "bounds": BOUNDS, "scan_kb": SCAN_KB, "fmus": fmu_digest(laws),
          "spread": SPREAD, "dist_max": DIST_MAX, "kinds": KIND, "stop": cosim.STOP, "step": cosim.STEP,
-         "heldout": [HELDOUT_PLANTS, HELDOUT_SEEDS, HELDOUT_SEED_OFFSET], "version": 2}
+         "heldout": [HELDOUT_PLANTS, HELDOUT_SEEDS, HELDOUT_SEED_OFFSET], "code": code_digest()}
     c["id"] = hashlib.sha256(json.dumps(c, sort_keys=True).encode()).hexdigest()[:16]
     return c

@@ -86,7 +86,10 @@ def rise_lines(pts):
             out.append(f"| {law} | {paper:g} | {len(match)} | {label(b)} (rise {b['rise_time_mean']:.3f} s, scored on "
                        f"{100 * b['scored']:.0f}%) | {b[ERR]:.2e} | {b[CHAT]:.2e} |")
         else:
-            near = min((p for p in pts if p["law"] == law), key=lambda p: abs(p["rise_time_mean"] - paper))
+            finite = [p for p in pts if p["law"] == law and not math.isnan(p["rise_time_mean"])]
+            if not finite:
+                continue
+            near = min(finite, key=lambda p: abs(p["rise_time_mean"] - paper))
             out.append(f"| {law} | {paper:g} | 0 (nearest: {near['rise_time_mean']:.3f} s at {label(near)}) | - | - | - |")
     return out
 
@@ -203,7 +206,16 @@ def comparison_lines(block, gains, heldout):
            "held-out median | fixed-choice 95% | with selection 95% (defined) | error A/B | A wins / B wins | "
            "verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in comp:
+        floor = [c["law_" + x] for x in "ab" if c["floor_" + x]]
+        if floor:
+            out.append(f"| {c['level']:.3g} | {bracket_label(c, 'a', gains)} | {bracket_label(c, 'b', gains)} | "
+                       f"{c['sel_error_a']:.3g} / {c['sel_error_b']:.3g} | {c['held_error_a']:.3g} / "
+                       f"{c['held_error_b']:.3g} | at the floor | - | - | {c['error_ratio']:.3g} | - | "
+                       f"{' and '.join(floor)} at the floor: no ratio |")
+            continue
         verdict = (f"{c['less_chattering']} chatters less" if c["resolved"] else
+                   f"not resolved: defined in only {100 * c['defined']:.0f}% of the selection resamples"
+                   if c["defined"] < sweep_compare.DEFINED else
                    f"not resolved (about {sweep_compare.plants_needed(c, heldout)} held-out plants would be needed)")
         out.append(f"| {c['level']:.3g} | {bracket_label(c, 'a', gains)} | {bracket_label(c, 'b', gains)} | "
                    f"{c['sel_error_a']:.3g} / {c['sel_error_b']:.3g} | {c['held_error_a']:.3g} / {c['held_error_b']:.3g} | "
@@ -211,9 +223,15 @@ def comparison_lines(block, gains, heldout):
                    f"{interval(c['sel_ci_low'], c['sel_ci_high'])} ({100 * c['defined']:.0f}%) | {c['error_ratio']:.3g} | "
                    f"{c['wins_a']} / {c['wins_b']} | {verdict} |")
     n = sum(c["resolved"] for c in comp)
+    nf = sum(c["floor_a"] or c["floor_b"] for c in comp)
     out += ["", f"- {n} of {len(comp)} comparisons resolve (both intervals exclude 1 on the same side); "
-            f"{len(comp) - n} do not. {block['dropped']} pairs of points at a common level were not listed: their "
+            f"{len(comp) - n} do not ({nf} of them because a point is at the floor). {block['dropped']} pairs of points at a common level were not listed: their "
             f"median errors differ by more than {100 * (sweep_compare.MATCH - 1):.0f}%."]
+    for a, b, sa, sb in block.get("apart", []):
+        out.append(f"- {a} and {b} are not compared: their fronts share no error level ({a} {sa[0]:.2e} to "
+                   f"{sa[1]:.2e} rad, {b} {sb[0]:.2e} to {sb[1]:.2e} rad); these runs cannot put them at equal error.")
+    if block.get("without_front"):
+        out.append(f"- No front here (no point scored on every plant): {', '.join(block['without_front'])}.")
     return out
 
 
@@ -290,7 +308,8 @@ def write_csv(rows, keys, path):
 
 
 def comparison_csv(comps, gains, path):
-    keys = ["set", "level", "law_a", "gains_a", "law_b", "gains_b", "sel_error_a", "sel_error_b", "held_error_a",
+    keys = ["set", "level", "position", "law_a", "gains_a", "law_b", "gains_b", "floor_a", "floor_b", "sel_error_a",
+            "sel_error_b", "held_error_a",
             "held_error_b", "median_ratio", "error_ratio", "ci_low", "ci_high", "sel_ci_low", "sel_ci_high", "defined",
             "runs", "scored_runs", "wins_a", "wins_b", "resolved", "less_chattering"]
     rows = []
@@ -385,14 +404,17 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
                     f"on the held-out plants: per run the chattering ratio, its median, the fixed-choice interval "
                     f"({sweep_compare.BOOTSTRAP} cluster resamples of the held-out plants) and the interval with the "
                     f"selection ({sweep_compare.SELECTION_BOOTSTRAP} resamples that also redraw the selection plants "
-                    "and re-derive the fronts and points; defined: the share of resamples whose fronts still reach "
-                    "the level). Resolved needs both intervals on one side of 1. Held-out runs that are not scored "
-                    "are left out of the ratios.", ""]
+                    "and re-derive the fronts and the points at the same position in their shared error span; "
+                    "defined: the share of resamples whose fronts still share a span there, with points that ran "
+                    "on the held-out plants, which are those that at least "
+                    f"{100 * sweep_compare.MIN_SHARE:g}% of a comparison's resamples use). Resolved needs both "
+                    f"intervals on one side of 1 and the comparison defined in {100 * sweep_compare.DEFINED:g}% of "
+                    "the resamples. Held-out runs that are not scored are left out of the ratios.", ""]
         out += comparison_lines(result["comparisons"][key], gains, result["heldout_plants"])
     out += ["", "### Outcomes and conditioning", ""] + conditioning_lines(rows + ho)
     out += [""] + failure_lines(rows + held + ho)
     out += ["", "### The sampled-data bound", ""] + mechanism_lines(rows, result["kb_limit"])
-    out += [""] + scan_lines(rows, {law: summary.start_values(law) for law in laws})
+    out += [""] + scan_lines(rows, summary.start_values("PDParallelSMC"))
     out += ["", "### The paper's rise times", "",
             "Gain points whose median rise (10-90%, mean of the axes) is within 10% of the paper's:", ""] + rise_lines(pts)
     out += ["", "### Robustness: the held disturbance", "",

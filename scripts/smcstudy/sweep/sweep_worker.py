@@ -111,12 +111,12 @@ class Loop:
         self.fmu.instantiate(callbacks=self.callbacks)
 
     def _set(self, values):
-        for name, value in values.items():
-            vr = [self.vr[name]]
-            if self.type[name] == "Integer":
-                self.fmu.setInteger(vr, [int(value)])
-            else:
-                self.fmu.setReal(vr, [float(value)])
+        """All Integer values in one call, all Real ones in another."""
+        ints = [(self.vr[n], int(v)) for n, v in values.items() if self.type[n] == "Integer"]
+        reals = [(self.vr[n], float(v)) for n, v in values.items() if self.type[n] != "Integer"]
+        for setter, pairs in ((self.fmu.setInteger, ints), (self.fmu.setReal, reals)):
+            if pairs:
+                setter([vr for vr, _ in pairs], [v for _, v in pairs])
 
     def run(self, start_values, stop, step):
         """q, tau and tau_dist at t_k = k step, k = 0..n (n = stop / step); FMUFailed on an
@@ -211,27 +211,41 @@ def evaluate(trace, step, target):
     return metrics.resolved_row(m), metrics.tracked(t, trace[:, :3], target)
 
 
-def trajectory(trace, run, step):
+_floors = {}
+
+
+def floor_of(trace, run, step, complete):
+    """The metric's floor of the run's disturbance (the chattering RMS of the torque that only
+    cancels it): it depends on the disturbance alone, so it is computed once per disturbance
+    and worker process."""
+    if not complete:
+        return math.nan  # a run cut short has no floor of its own (whatever ran before it)
+    key = (run["disturbance_std"], run["disturbance_seed"], run["disturbance_kind"], run["disturbance_bandwidth"],
+           len(trace), step)
+    if key not in _floors:
+        _floors[key] = metrics.floor(trace[:, 6:9], step)[0]
+    return _floors[key]
+
+
+def trajectory(trace, run, step, complete=True):
     """What the (possibly partial) trace says of the run's conditioning and its plant: the
     least |sin beta|, the least eigenvalue of H(q) along it, the largest |tau_dist| and the
-    metric's floor (the chattering RMS of the torque that only cancels the disturbance)."""
+    metric's floor."""
     beta = trace[:, 1]
-    out = {"min_sin_beta": float(np.min(np.abs(np.sin(beta)))),
-           "lambda_min": float(np.min(inertia.lambda_min(run["Ia"], run["Ic"], beta))),
-           "max_tau_dist": float(np.max(np.abs(trace[:, 6:9])))}
-    full = len(trace) > 2 / step + 2
-    out["floor_rms"] = metrics.floor(trace[:, 6:9], step)[0] if full else math.nan
-    return metrics.resolved_row(out)
+    return metrics.resolved_row({"min_sin_beta": float(np.min(np.abs(np.sin(beta)))),
+                                 "lambda_min": float(np.min(inertia.lambda_min(run["Ia"], run["Ic"], beta))),
+                                 "max_tau_dist": float(np.max(np.abs(trace[:, 6:9]))),
+                                 "floor_rms": floor_of(trace, run, step, complete)})
 
 
-def measure(the_loop, values, run, stop, step, target):
-    """One closed loop -> (status, metrics, trajectory facts)."""
+def measure(the_loop, values, run, stop, step, target, facts=True):
+    """One closed loop -> (status, metrics, trajectory facts; {} unless `facts`)."""
     try:
         trace = the_loop.run(values, stop, step)
     except FMUFailed as e:  # an FMU error or Discard: recorded with its reason, on one line
-        return "failed: " + " ".join(str(e).split()), {}, trajectory(the_loop.trace(), run, step)
+        return "failed: " + " ".join(str(e).split()), {}, trajectory(the_loop.trace(), run, step, False) if facts else {}
     m, tracked = evaluate(trace, step, np.asarray(target))
-    return ("ok" if tracked else "not tracked"), m, trajectory(trace, run, step)
+    return ("ok" if tracked else "not tracked"), m, trajectory(trace, run, step) if facts else {}
 
 
 def run_one(run, stop, step, target, dirs=None):
@@ -243,7 +257,7 @@ def run_one(run, stop, step, target, dirs=None):
     the_loop = loop(run["law"], dirs)  # no FMUs here is not a result: the task fails
     beta0 = float(the_loop.start[PROBE_ANGLE])
     main = measure(the_loop, start_values(run), run, stop, step, target)
-    probe = measure(the_loop, start_values(run, conditioning.probe_start(beta0)), run, stop, step, target)
+    probe = measure(the_loop, start_values(run, conditioning.probe_start(beta0)), run, stop, step, target, False)
     row["status"] = main[0]
     row.update(main[1])
     row.update(main[2])

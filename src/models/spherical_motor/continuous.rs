@@ -3,10 +3,10 @@
 //! indicator for the coordinate singularity, and the disturbance's hold boundaries as
 //! time events at which its next value is drawn, the values the steps use.
 
-use crate::math::Portable;
 use super::{disturbance, inertia, SphericalMotor};
 use crate::disturbance::Disturbance;
 use crate::dynamics::{self, Singular, SINGULARITY_THRESHOLD};
+use crate::math::Portable;
 use crate::model::{EventUpdate, Restoring, Vars};
 use crate::tables::spherical_motor as v;
 use nalgebra::Vector3;

@@ -2,8 +2,8 @@
 //! near the coordinate singularity (beta -> 0 or pi) the rates grow like 1 / sin^2 beta,
 //! and a fixed substep would step over the singularity or blow up.
 
-use crate::math::Portable;
 use crate::dynamics::{self, Coefficients, Inertia, Singular};
+use crate::math::Portable;
 use crate::model::StepResult;
 use nalgebra::Vector3;
 

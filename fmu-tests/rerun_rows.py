@@ -1,0 +1,86 @@
+"""Committed result rows, rerun now and written as the main job writes them: a sample of
+results/sweep/runs.csv (through the sweep's worker code and the laws' container FMUs) and
+of results/metrics.csv (through the study's master). As a script it prints the rerun lines,
+so a test can run it in a process whose CPU dispatch is narrowed (NumPy's
+NPY_DISABLE_CPU_FEATURES, glibc's GLIBC_TUNABLES hwcaps) and compare the bytes.
+
+    python rerun_rows.py sweep RUN_ID...      python rerun_rows.py study CONTROLLER/SCENARIO..."""
+
+import csv
+import io
+import pathlib
+import sys
+import tempfile
+import zipfile
+
+HERE = pathlib.Path(__file__).parent
+sys.path.insert(0, str(HERE.parent / "scripts"))
+
+from smcstudy.core import cosim  # noqa: E402
+from smcstudy.engines import orchestrations  # noqa: E402
+from smcstudy.study import study, summary  # noqa: E402
+from smcstudy.sweep import sweep, sweep_worker  # noqa: E402
+
+SWEEP_ROWS = cosim.ROOT / "results" / "sweep" / "runs.csv"
+STUDY_ROWS = cosim.ROOT / "results" / "metrics.csv"
+INTS = ("point", "mc", "plant", "disturbance_seed", "disturbance_kind")
+
+
+def committed(path):
+    """(the file's lines, its rows as dicts)."""
+    lines = path.read_text().splitlines()
+    return lines, list(csv.DictReader(lines))
+
+
+def line_of(row, fields):
+    buf = io.StringIO(newline="")
+    csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore").writerow(row)
+    return buf.getvalue().rstrip("\r\n")
+
+
+def sweep_lines(run_ids, workdir):
+    """The rerun lines of the sweep rows `run_ids`, in that order."""
+    _, rows = committed(SWEEP_ROWS)
+    by_id = {r["run_id"]: r for r in rows}
+    picked = [by_id[i] for i in run_ids]
+    dirs = {}
+    for law in sorted({r["law"] for r in picked}):
+        d = pathlib.Path(workdir) / law
+        if not (d / "modelDescription.xml").exists():  # never unpack over a library already loaded
+            with zipfile.ZipFile(orchestrations.build_container(law)) as z:
+                z.extractall(d)
+        dirs[law] = d
+    target = [summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)]
+    out = []
+    for r in picked:
+        run = sweep._typed({k: r[k] for k in sweep.FIELDS[:sweep.FIELDS.index("status")]})
+        run["default"] = r["default"] == "True"
+        for k in INTS:
+            run[k] = int(run[k])
+        out.append(line_of(sweep_worker.run_one(run, cosim.STOP, cosim.STEP, target, dirs), sweep.FIELDS))
+    return out
+
+
+def study_lines(keys):
+    """The rerun lines of the study rows `keys` ("controller/scenario")."""
+    lines, _ = committed(STUDY_ROWS)
+    header = next(csv.reader(lines[:1]))
+    out = []
+    for key in keys:
+        c, s = key.split("/")
+        _, row = study.metrics_row(c, s, cosim.STUDY_SCENARIOS[s])
+        out.append(line_of(row, header))
+    return out
+
+
+def main(argv):
+    kind, keys = argv[0], argv[1:]
+    if kind == "sweep":
+        with tempfile.TemporaryDirectory() as d:
+            print("\n".join(sweep_lines(keys, d)))
+    else:
+        print("\n".join(study_lines(keys)))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
