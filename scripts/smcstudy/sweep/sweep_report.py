@@ -227,6 +227,13 @@ def comparison_lines(block, gains, heldout):
     out += ["", f"- {n} of {len(comp)} comparisons resolve (both intervals exclude 1 on the same side); "
             f"{len(comp) - n} do not ({nf} of them because a point is at the floor). {block['dropped']} pairs of points at a common level were not listed: their "
             f"median errors differ by more than {100 * (sweep_compare.MATCH - 1):.0f}%."]
+    gaps = [max(c["held_error_a"], c["held_error_b"]) / min(c["held_error_a"], c["held_error_b"]) for c in comp
+            if c["held_error_a"] > 0 and c["held_error_b"] > 0]
+    if gaps:
+        out.append(f"- Equal error holds on the selection plants (within {100 * (sweep_compare.MATCH - 1):.0f}%); on the "
+                   f"held-out plants the compared median errors differ by up to {100 * (max(gaps) - 1):.0f}% "
+                   f"(median {100 * (float(np.median(gaps)) - 1):.0f}%): the column 'error A/B' gives the per-run "
+                   "error ratio the chattering ratio comes with.")
     for a, b, sa, sb in block.get("apart", []):
         out.append(f"- {a} and {b} are not compared: their fronts share no error level ({a} {sa[0]:.2e} to "
                    f"{sa[1]:.2e} rad, {b} {sb[0]:.2e} to {sb[1]:.2e} rad); these runs cannot put them at equal error.")
