@@ -425,6 +425,6 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
     out += ["", "### The paper's rise times", "",
             "Gain points whose median rise (10-90%, mean of the axes) is within 10% of the paper's:", ""] + rise_lines(pts)
     out += ["", "### Robustness: the held disturbance", "",
-            "The default and knee points of each law on the selection plants with the paper's held disturbance "
+            "The default and knee points of each law on the selection plants with the held disturbance of the study's uncertain scenario "
             "(median and 10-90% over the scored runs):", ""] + robustness_lines(pts, held)
     return out
