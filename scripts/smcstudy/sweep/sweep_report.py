@@ -348,6 +348,37 @@ def plot_ratios(comps, path):
     plt.close(fig)
 
 
+def plot_robustness(rows, held, path):
+    """Per law, its default and knee points: the spread over the plants of the RMS error
+    2-8 s (scored runs), under the band-limited disturbance and under the held one."""
+    groups = {}
+    for r in held:
+        if sweep_front.scored(r):
+            groups.setdefault((r["law"], int(r["point"])), {"held": [], "band": [], "default": r["default"]})
+            groups[r["law"], int(r["point"])]["held"].append(r[ERR])
+    for r in rows:
+        k = (r["law"], int(r["point"]))
+        if k in groups and sweep_front.scored(r):
+            groups[k]["band"].append(r[ERR])
+    keys = sorted(groups, key=lambda k: (list(COLORS).index(k[0]), not groups[k]["default"]))
+    fig, ax = plt.subplots(figsize=(11, 5))
+    for i, k in enumerate(keys):
+        for j, (kind, shade) in enumerate((("band", 0.35), ("held", 0.8))):
+            v = groups[k][kind]
+            if v:
+                b = ax.boxplot([v], positions=[3 * i + j], widths=0.8, patch_artist=True, showfliers=True)
+                b["boxes"][0].set_facecolor(COLORS[k[0]])
+                b["boxes"][0].set_alpha(shade)
+    ax.set_xticks([3 * i + 0.5 for i in range(len(keys))],
+                  [f"{k[0]}\n{'default' if groups[k]['default'] else 'knee'}" for k in keys], fontsize=8)
+    ax.set_yscale("log")
+    ax.set_ylabel("RMS error 2-8 s over the plants [rad]")
+    ax.set_title("Robustness: error over the selection plants, band-limited (light) and held (dark) disturbance")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def write(result, out_dir, say=print):
     rows = result["rows"]
     pts = points(rows)
@@ -369,9 +400,10 @@ def write(result, out_dir, say=print):
     comparison_csv(result["comparisons"], gains, out_dir / "comparison.csv")
     plot_fronts(pts, fronts, knees, out_dir / "fronts.png")
     plot_ratios(result["comparisons"], out_dir / "ratios.png")
+    plot_robustness(rows, result["held"], out_dir / "robustness.png")
     said = lines(result, pts, fronts, knees, laws, flags, fl, gains)
     (out_dir / "summary.md").write_text("# Chattering vs error: the gain sweep\n\n" + "\n".join(said) + "\n")
-    say(f"  sweep report: {out_dir / 'summary.md'}, fronts.png, ratios.png, points.csv, comparison.csv")
+    say(f"  sweep report: {out_dir / 'summary.md'}, fronts.png, ratios.png, robustness.png, points.csv, comparison.csv")
     return said
 
 
@@ -387,7 +419,8 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
            "are scored (tracked the step: every axis within "
            f"{metrics.TRACK_TOL:g} rad over the last {metrics.TRACK_WINDOW:g} s; and well-conditioned). Per gain point "
            "the median over its plants; a point is on a front only if every one of its runs is scored. Files: "
-           "`results/sweep/runs.csv`, `points.csv`, `comparison.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`.",
+           "`results/sweep/runs.csv`, `points.csv`, `comparison.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`, "
+           "`robustness.png`.",
            "", f"Rounds: every law spends exactly {result['budget']} gain points ({result['budget'] * result['mc']} runs) "
            f"over {len({r['round'] for r in result['rounds']})} rounds; after each round it adds its share of what is "
            "left: first one step past the points run where a front point sits on their edge, then the log-space "
@@ -426,5 +459,6 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
             "Gain points whose median rise (10-90%, mean of the axes) is within 10% of the paper's:", ""] + rise_lines(pts)
     out += ["", "### Robustness: the held disturbance", "",
             "The default and knee points of each law on the selection plants with the held disturbance of the study's uncertain scenario "
-            "(median and 10-90% over the scored runs):", ""] + robustness_lines(pts, held)
+            "(median and 10-90% over the scored runs; the whole spread per law in `robustness.png`):", ""] \
+        + robustness_lines(pts, held)
     return out
