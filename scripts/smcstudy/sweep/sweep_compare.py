@@ -53,7 +53,6 @@ class Table:
         self.floor = get("floor_rms")
         self.cluster = np.array([int(by[self.points[0]][m].get("plant", m)) for m in mcs]) if mcs else np.array([])
         self.gains = {p: gains_of(by[p][mcs[0]]) for p in self.points}
-        self.default = {p: by[p][mcs[0]]["default"] for p in self.points}
 
     def summary(self, law, idx=None, design=False):
         """Per point (all scored on the plants idx): median error and chattering; a

@@ -133,14 +133,13 @@ def plot_fronts(pts, fronts, knees, path):
 
 
 
-def design_flags(rows, pts):
+def design_flags(rows, laws):
     """{(law, point): whether its switching gain reaches max |tau_dist| on every plant}."""
-    worst = {}
-    for r in rows:
-        k = (r["law"], int(r["point"]))
-        worst[k] = max(worst.get(k, 0.0), r["max_tau_dist"])
-    return {(p["law"], p["point"]): p.get(sweep_compare.SWITCHING[p["law"]], 0.0) >= worst[p["law"], p["point"]]
-            for p in pts}
+    out = {}
+    for law in laws:
+        t = sweep_compare.Table([r for r in rows if r["law"] == law])
+        out.update({(law, p): bool(m) for p, m in zip(t.points, sweep_compare.meets(t, law))})
+    return out
 
 
 def floors(rows):
@@ -386,7 +385,7 @@ def write(result, out_dir, say=print):
     fronts = {law: front([p for p in pts if p["law"] == law]) for law in laws}
     fronts = {law: fr for law, fr in fronts.items() if fr}
     knees = {law: knee(fronts.get(law, [])) for law in laws}
-    flags, fl = design_flags(rows, pts), floors(rows)
+    flags, fl = design_flags(rows, laws), floors(rows)
     on_front = {(law, p["point"]) for law, fr in fronts.items() for p in fr}
     for p in pts:
         k = (p["law"], p["point"])
