@@ -27,6 +27,14 @@ def normal(seed: int, k: int, i: int) -> float:
     return math.sqrt(-2.0 * math.log(1.0 - uniform(seed, 2 * j))) * math.cos(2.0 * math.pi * uniform(seed, 2 * j + 1))
 
 
+def to_rounding(got, want, std) -> bool:
+    """Equal up to rounding: the FMU's ln and cos come from the libm crate (src/math.rs),
+    Python's from the C library, and the two may round their last bit apart; through
+    std * sqrt(-2 ln(1 - u)) * cos(2 pi u') that is a few ulps of std (16 eps std allowed)."""
+    got, want = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
+    return bool(np.all(np.abs(got - want) <= 16 * np.finfo(float).eps * std))
+
+
 def disturbance(std: float, seed: int, k: int) -> np.ndarray:
     return np.array([std * normal(seed, k, i) for i in (1, 2, 3)])
 

@@ -125,11 +125,12 @@ def test_the_hold_boundaries_are_time_events_with_the_splitmix_values(plant_fmu)
         after = rows[-1]
         want = ref.disturbance(PLANT_RUN["std"], PLANT_RUN["seed"], k)
         got = np.array([r[f"tau_dist[{i}]"][after] for i in (1, 2, 3)])
-        assert np.array_equal(got, want), (k, got, want)
+        assert ref.to_rounding(got, want, PLANT_RUN["std"]), (k, got, want)
         if k > 0:
             # Just before the boundary the previous value still holds.
             before = np.array([r[f"tau_dist[{i}]"][rows[0]] for i in (1, 2, 3)])
-            assert np.array_equal(before, ref.disturbance(PLANT_RUN["std"], PLANT_RUN["seed"], k - 1)), k
+            prev = ref.disturbance(PLANT_RUN["std"], PLANT_RUN["seed"], k - 1)
+            assert ref.to_rounding(before, prev, PLANT_RUN["std"]), k
 
 
 def test_the_singularity_is_an_event_that_ends_the_simulation(plant_fmu):

@@ -89,10 +89,10 @@ def test_the_hold_boundaries_are_time_events_in_fmi3_too(plant3):
         rows = np.flatnonzero(r["time"] == k * hold)
         assert len(rows) >= 1, f"no result row at t = {k * hold!r}"
         want = ref.disturbance(PLANT_RUN["std"], PLANT_RUN["seed"], k)
-        assert np.array_equal(r["tau_dist"][rows[-1]], want), k
+        assert ref.to_rounding(r["tau_dist"][rows[-1]], want, PLANT_RUN["std"]), k
         if k > 0:
             before = ref.disturbance(PLANT_RUN["std"], PLANT_RUN["seed"], k - 1)
-            assert np.array_equal(r["tau_dist"][rows[0]], before), k
+            assert ref.to_rounding(r["tau_dist"][rows[0]], before, PLANT_RUN["std"]), k
 
 
 @pytest.mark.parametrize("solver", ["CVode", "Euler"])

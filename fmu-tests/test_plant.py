@@ -76,7 +76,7 @@ def test_disturbance_equals_python_splitmix64(plant):
     for k in range(200):
         got = plant.fmu.getReal(d)
         expect = ref.disturbance(std, seed, math.floor(t / hold + 1e-9))
-        assert list(got) == list(expect), f"t = {t}"
+        assert ref.to_rounding(got, expect, std), f"t = {t}: {list(got)} against {list(expect)}"
         plant.fmu.doStep(t, h)
         t = (k + 1) * h
     # A couple of literal outputs of splitmix64 for seed 0, as published with the algorithm.
