@@ -24,8 +24,9 @@ from smcstudy.sweep import sweep_front  # noqa: E402
 from smcstudy.sweep.sweep_front import CHAT, ERR, SUMMARIZED, front, points  # noqa: E402
 
 COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple"}
-# A gain point's median chattering within this factor of its plants' median floor is "at the floor".
-AT_FLOOR = 2.0
+# A gain point's median chattering within this factor of its plants' median floor is "at the
+# floor": the comparisons' own rule (one constant for both).
+AT_FLOOR = sweep_compare.FLOOR_FACTOR
 CHAT_NAME = f"tau RMS > {metrics.CHATTER_CUTOFF:g} Hz, 2-8 s"
 
 
