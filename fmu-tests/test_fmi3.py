@@ -5,6 +5,7 @@ nothing logged, the closed loop through fmpy's FMI 3.0 API equals the FMI 2.0 lo
 bit, and what is not provided refuses with a logged reason."""
 
 import ctypes
+import re
 import zipfile
 
 import numpy as np
@@ -97,10 +98,19 @@ def test_the_fmi3_interface_is_the_fmi2_interface_as_arrays(name):
         for u in unknowns:
             out.setdefault(u.variable.name.split("[")[0], set()).update(d.name.split("[")[0] for d in u.dependencies)
         return out
+    # FMI 3.0 adds time where the FMI 2.0 source's annotation names the unknown as
+    # depending on it (FMI 2.0 has no time variable to list).
+    text = zipfile.ZipFile(fmu_path(name)).read("modelDescription.xml").decode()
+    by_vr = {v.valueReference: v.name.split("[")[0] for v in md2.modelVariables}
+    timed = {by_vr[int(vr)] for vr in re.findall(r'<DependsOnTime valueReference="(\d+)"', text)}
+
+    def with_time(deps):
+        return {n: d | {"time"} if n in timed else d for n, d in deps.items()}
     out3 = {u.variable.name: {d.name for d in u.dependencies} for u in md3.outputs}
-    assert out3 == as_arrays(md2.outputs)
+    assert out3 == with_time(as_arrays(md2.outputs))
     der3 = {u.variable.name: {d.name for d in u.dependencies} for u in md3.derivatives}
-    assert der3 == as_arrays(md2.derivatives)
+    assert der3 == with_time(as_arrays(md2.derivatives))
+    assert (timed == {"tau_dist", "ddq"}) == (name == "SphericalMotor")
     if md2.modelExchange is not None:
         assert md3.modelExchange.modelIdentifier == name and list(der3) == ["dq", "ddq"]
         assert [u.variable.name for u in md3.eventIndicators] == ["singularity_indicator"]
@@ -116,12 +126,17 @@ def test_the_default_experiment_runs_with_nothing_logged(name):
     md = read_model_description(str(fmu3(name)))
     assert result["time"][-1] == pytest.approx(float(md.defaultExperiment.stopTime))
     assert messages == []
-    # The same logger does receive what the FMU logs: a refused start value.
+    # The same logger does receive what the FMU logs with loggingOn (FMI 3.0 logs nothing
+    # without it, 2.3.1): a refused start value.
     first = next(v for v in md.modelVariables
                  if v.causality == "parameter" and v.type == "Float64" and v.min and not v.dimensions)
-    with pytest.raises(Exception):
-        simulate_fmu(str(fmu3(name)), logger=lambda *a: messages.append(a), start_values={first.name: -1e9})
-    assert any(b"below its minimum" in m[-1] for m in messages), messages
+    for logging in [False, True]:
+        messages.clear()
+        with pytest.raises(Exception):
+            simulate_fmu(str(fmu3(name)), logger=lambda *a: messages.append(a), start_values={first.name: -1e9},
+                         debug_logging=logging)
+        said = any(b"below its minimum" in m[-1] for m in messages)
+        assert said == logging and (logging or messages == []), messages
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
     assert all(np.isfinite(result[o]).all() for o in outputs)
 
@@ -171,7 +186,8 @@ def test_what_is_not_provided_refuses_with_a_logged_reason(call):
     try:
         lib, inst = c_api(s)
         assert getattr(lib, call)(ctypes.c_void_p(inst)) == 3  # fmi3Error
-        assert len(s.messages) == 1 and s.messages[0][0] == 3 and "not supported" in s.messages[0][2], s.messages
+        said = [m for m in s.messages if m[0] != 0]  # loggingOn: the informational ones too
+        assert len(said) == 1 and said[0][0] == 3 and "not supported" in said[0][2], s.messages
     finally:
         s.close()
 

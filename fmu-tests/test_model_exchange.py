@@ -46,6 +46,12 @@ def run_me(plant_fmu, solver, extra=None, **kw):
     return r, messages
 
 
+def problems(messages):
+    """The warnings and errors logged, but those at fmpy CVode's steps past the stop time (it
+    steps past the last output point and interpolates back; docs/conformance.md)."""
+    return [m for m in messages if m[2] != 0 and not (m[2] == 1 and b"after stopTime" in m[-1])]
+
+
 def at(result, times, names):
     """The values at `times` (the last row with that time: after an event there)."""
     rows = []
@@ -71,7 +77,7 @@ def test_the_fmu_declares_model_exchange_beside_co_simulation(plant_fmu):
 
 def test_cvode_matches_the_reference_and_the_co_simulation_plant(plant_fmu, reference):
     r, messages = run_me(plant_fmu, "CVode", relative_tolerance=CVODE_RTOL)
-    assert messages == []
+    assert problems(messages) == []
     got = at(r, reference[:, 0], Q + DQ)
     err = np.abs(got - reference[:, 1:7]).max(axis=0)
     print(f"CVode (rtol {CVODE_RTOL}) vs reference: max |q| {err[:3].max():.3e} rad, max |dq| {err[3:].max():.3e} rad/s")
@@ -186,7 +192,7 @@ def test_the_band_limited_disturbance_agrees_between_model_exchange_and_co_simul
     Co-Simulation at each RK4 substep's midpoint; the two runs agree within CVODE_TOL."""
     band = {"disturbance_kind": 1, "disturbance_bandwidth": 2.0}
     r, messages = run_me(plant_fmu, "CVode", extra=band, relative_tolerance=CVODE_RTOL)
-    assert messages == []
+    assert problems(messages) == []
     got = at(r, reference[:, 0], Q + DQ)
     cs = co_simulation(plant_fmu, band)
     d = np.abs(got - cs).max(axis=0)

@@ -13,7 +13,7 @@ from conftest import HERE
 from make_reference import PLANT_RUN
 from smcstudy.core.slave import vec
 from test_model_exchange import (CVODE_RATE_TOL, CVODE_RTOL, CVODE_TOL, DQ, Q, at, co_simulation,
-                                 co_simulation_stop, run_me, torque_input)
+                                 co_simulation_stop, problems, run_me, torque_input)
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +36,18 @@ def run_me3(plant3, solver, extra=None, **kw):
     messages = []
     r = simulate_fmu(str(plant3), fmi_type="ModelExchange", solver=solver, stop_time=PLANT_RUN["stop"],
                      start_values=start, input=torque_input3(), output=["q", "dq", "tau_dist"],
-                     logger=lambda *a: messages.append(a), **{"output_interval": 0.01, **kw})
+                     logger=log_into(messages), debug_logging=True, **{"output_interval": 0.01, **kw})
     return r, messages
+
+
+def log_into(messages):
+    """An fmpy FMI 3.0 logger (loggingOn: FMI 3.0 logs nothing without it) that keeps the
+    messages that are not the per-call trace (logCalls), which loggingOn also turns on."""
+    def log(env, status, category, message):
+        if category != b"logCalls":
+            messages.append((env, b"SphericalMotor", status, category, message))
+    return log
+
 
 
 def at3(result, times):
@@ -65,7 +75,7 @@ def test_cvode_fmi3_equals_fmi2_model_exchange_co_simulation_and_the_reference(p
     reference = np.loadtxt(HERE / "reference" / "plant_scripted.csv", delimiter=",", skiprows=1)
     r3, m3 = run_me3(plant3, "CVode", relative_tolerance=CVODE_RTOL)
     r2, m2 = run_me(plant_fmu, "CVode", relative_tolerance=CVODE_RTOL)
-    assert m3 == [] and m2 == []
+    assert problems(m3) == [] and problems(m2) == []
     got3, got2 = at3(r3, reference[:, 0]), at(r2, reference[:, 0], Q + DQ)
     d32 = np.abs(got3 - got2).max(axis=0)
     dref = np.abs(got3 - reference[:, 1:7]).max(axis=0)
@@ -103,9 +113,34 @@ def test_fmi3_model_exchange_stops_where_co_simulation_stops(plant_fmu, plant3, 
     messages = []
     r = simulate_fmu(str(plant3), fmi_type="ModelExchange", solver=solver, stop_time=0.2, output_interval=1e-3,
                      step_size=1e-4, start_values={"q0": [0.0, 0.0505, 0.0], "dq0": [0.0, -1.0, 0.0]},
-                     output=["q"], relative_tolerance=1e-8, logger=lambda *a: messages.append(a))
+                     output=["q"], relative_tolerance=1e-8, logger=log_into(messages), debug_logging=True)
     end = r["time"][-1]
     print(f"FMI 3.0 ME ({solver}) ends at {end:.6f} s, the Co-Simulation plant at {cs_stop:.6f} s")
     assert end == pytest.approx(cs_stop, abs=1e-3), (end, cs_stop)
     texts = [m[-1].decode() if isinstance(m[-1], bytes) else str(m[-1]) for m in messages]
     assert any("Euler angles are singular" in t for t in texts), texts
+
+
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+@pytest.mark.parametrize("h", [1e-5, 1e-4])
+def test_fmpys_euler_loop_onto_the_pole_ends_at_the_event(plant_fmu, plant3, version, h):
+    """Issue 29, review round 4, item 1: fmpy's own ME Euler loop reads the outputs (R,
+    shaft, tau_dist, energy) at the state-event step before it enters Event Mode. They are
+    defined there and read OK; the event update then ends the run with terminateSimulation,
+    short of the stop time, with beta at the pole."""
+    fmu = plant3 if version == "3.0" else plant_fmu
+    start = {"q0": [0.0, 0.2, 0.0], "dq0": [0.0, -0.5, 0.0]}
+    if version == "2.0":
+        start = {f"{n}[{i + 1}]": v for n, x in start.items() for i, v in enumerate(x)}
+    # A logger of the test's own: fmpy's native logging proxy keeps one global Python logger,
+    # so with none here it would call the last test's (freed) one.
+    messages = []
+    logger = log_into(messages) if version == "3.0" else (lambda *a: messages.append(a))
+    r = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="Euler", step_size=h, stop_time=0.5,
+                     start_values=start, output_interval=1e-3, record_events=True, logger=logger,
+                     debug_logging=version == "3.0")
+    beta = r["q"][:, 1] if version == "3.0" else r["q[2]"]
+    assert r["time"][-1] < 0.45, r["time"][-1]
+    assert abs(np.sin(beta[-1])) < 1e-4, beta[-1]
+    said = [(m[2], m[-1].decode()) for m in messages if m[2] != 0]
+    assert len(said) == 1 and said[0][0] == 1 and "Euler angles are singular" in said[0][1], said

@@ -31,10 +31,20 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="8.0" stepSize="0.001"/>
   <!-- Which variables the event indicators are (FMI 2.0 only counts them; the FMI 3.0
-       description, generated from this one, lists them as EventIndicator elements). -->
+       description, generated from this one, lists them as EventIndicator elements), and
+       which outputs and derivatives depend on time directly, through the disturbance
+       (FMI 2.0 has no time variable to list; the FMI 3.0 description lists time). -->
   <VendorAnnotations>
     <Tool name="smc-fmu">
-      <EventIndicator valueReference="42"/>
+      <Interface>
+        <EventIndicator valueReference="42"/>
+        <DependsOnTime valueReference="33"/>
+        <DependsOnTime valueReference="34"/>
+        <DependsOnTime valueReference="35"/>
+        <DependsOnTime valueReference="37"/>
+        <DependsOnTime valueReference="38"/>
+        <DependsOnTime valueReference="39"/>
+      </Interface>
     </Tool>
   </VendorAnnotations>
   <ModelVariables>

@@ -233,6 +233,18 @@ pub trait Model: Clone + Send + 'static {
         Ok(())
     }
 
+    /// Deferred variables that some states leave without a value (the accelerations at a
+    /// singularity): `update_deferred` sets them to NaN there, a read of one is refused
+    /// with Discard (why: `why_undefined`) and the other variables still read.
+    fn partial() -> &'static [usize] {
+        &[]
+    }
+
+    /// Why the `partial` variables have no value at the current state and `time`.
+    fn why_undefined(&self, _vars: &Vars, _time: f64) -> String {
+        "not defined at this state".into()
+    }
+
     /// Advances the internal state from `time` over `h`, inputs held.
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult;
 
@@ -299,6 +311,8 @@ pub trait DynModel {
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
     fn deferred(&self) -> &'static [usize];
     fn update_deferred(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
+    fn partial(&self) -> &'static [usize];
+    fn why_undefined(&self, vars: &Vars, time: f64) -> String;
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult;
     fn save(&self, out: &mut Vec<f64>);
     fn restore(&mut self, data: &[f64]) -> Result<(), String>;
@@ -338,6 +352,12 @@ impl<M: Model> DynModel for M {
     }
     fn update_deferred(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
         Model::update_deferred(self, vars, time)
+    }
+    fn partial(&self) -> &'static [usize] {
+        M::partial()
+    }
+    fn why_undefined(&self, vars: &Vars, time: f64) -> String {
+        Model::why_undefined(self, vars, time)
     }
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {
         Model::step(self, vars, time, h)

@@ -17,6 +17,8 @@ mod handles;
 mod model_exchange;
 #[path = "hostile/review.rs"]
 mod review;
+#[path = "hostile/review4.rs"]
+mod review4;
 #[path = "hostile/sequence.rs"]
 mod sequence;
 #[path = "hostile/standard.rs"]
@@ -111,6 +113,33 @@ const GROUPS: &[(&str, fn())] = &[
         "fmi3 dependencies, names, nValues",
         review::fmi3_initial_dependencies_names_and_n_values,
     ),
+    (
+        "ME outputs near the singularity",
+        review4::outputs_near_the_singularity,
+    ),
+    ("fmi3 loggingOn = false", review4::logging_off_calls_nothing),
+    ("ME time bounds", review4::model_exchange_time_bounds),
+    (
+        "fmi3 states set in Event Mode",
+        review4::states_set_in_event_mode,
+    ),
+    (
+        "fmi3 start values in Instantiated",
+        review4::start_values_in_instantiated,
+    ),
+    (
+        "fmi3 EvaluateDiscreteStates",
+        review4::evaluate_discrete_states_is_ignored,
+    ),
+    (
+        "unused hold intervals serialize",
+        review4::unused_hold_intervals_serialize,
+    ),
+    (
+        "fmi3 time dependencies",
+        review4::time_among_the_dependencies,
+    ),
+    ("no zero tables", review4::libraries_hold_no_zero_tables),
     (
         "fmi3 ME call sequence",
         fmi3_me::every_function_in_every_me_state,

@@ -81,6 +81,9 @@ pub struct Checked {
     pub structure: Structure,
     /// Model Exchange: the variables (0-based positions) that are the event indicators.
     pub event_indicators: Vec<usize>,
+    /// The outputs and state derivatives that depend on time directly (the FMI 3.0
+    /// description lists time among their dependencies).
+    pub depends_on_time: Vec<usize>,
 }
 
 impl Checked {
@@ -279,7 +282,7 @@ fn check_event_indicators(file: &str, md: &Fmi, vars: &[Var]) -> Vec<usize> {
         .iter()
         .flat_map(|a| &a.tools)
         .filter(|t| t.name == "smc-fmu")
-        .flat_map(|t| &t.event_indicators)
+        .flat_map(|t| &t.interface.event_indicators)
         .map(|e| e.value_reference)
         .collect();
     if listed.len() != md.number_of_event_indicators {
@@ -646,6 +649,7 @@ pub fn check(file: &str, stem: &str, md: Fmi) -> Checked {
     check_arrays(file, &vars);
     let structure = check_structure(file, &md, &vars);
     let event_indicators = check_event_indicators(file, &md, &vars);
+    let depends_on_time = check_depends_on_time(file, &md, &structure);
     let mut vars = vars;
     vars.push(implicit_time(&units));
     Checked {
@@ -653,5 +657,30 @@ pub fn check(file: &str, stem: &str, md: Fmi) -> Checked {
         vars,
         structure,
         event_indicators,
+        depends_on_time,
     }
+}
+
+/// The variables `<DependsOnTime>` names: each an output or a state derivative.
+fn check_depends_on_time(file: &str, md: &Fmi, st: &Structure) -> Vec<usize> {
+    let listed: Vec<usize> = md
+        .vendor_annotations
+        .iter()
+        .flat_map(|a| &a.tools)
+        .filter(|t| t.name == "smc-fmu")
+        .flat_map(|t| &t.interface.depends_on_time)
+        .map(|e| e.value_reference)
+        .collect();
+    for &vr in &listed {
+        let output = st.outputs.iter().any(|(o, _)| *o == vr);
+        if !(output || st.derivatives.contains(&vr)) {
+            fail(
+                file,
+                format!(
+                    "DependsOnTime valueReference {vr} must be an output or a state derivative"
+                ),
+            );
+        }
+    }
+    listed
 }

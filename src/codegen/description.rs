@@ -43,7 +43,8 @@ pub struct Fmi {
     pub model_structure: ModelStructure,
 }
 
-/// `<VendorAnnotations><Tool name="smc-fmu">`: which variables the event indicators are.
+/// `<VendorAnnotations><Tool name="smc-fmu">`: which variables the event indicators are,
+/// and which outputs and derivatives depend on time (FMI 2.0 has no variable to say it).
 #[derive(Deserialize, Default)]
 pub struct VendorAnnotations {
     #[serde(rename = "Tool", default)]
@@ -54,10 +55,20 @@ pub struct VendorAnnotations {
 pub struct Tool {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(rename = "EventIndicator", default)]
-    pub event_indicators: Vec<EventIndicator>,
+    /// The schema allows one element in a Tool: everything is inside `<Interface>`.
+    #[serde(rename = "Interface", default)]
+    pub interface: ToolInterface,
 }
 
+#[derive(Deserialize, Default)]
+pub struct ToolInterface {
+    #[serde(rename = "EventIndicator", default)]
+    pub event_indicators: Vec<EventIndicator>,
+    #[serde(rename = "DependsOnTime", default)]
+    pub depends_on_time: Vec<EventIndicator>,
+}
+
+/// A variable named by its value reference in the smc-fmu annotations.
 #[derive(Deserialize)]
 pub struct EventIndicator {
     #[serde(rename = "@valueReference")]

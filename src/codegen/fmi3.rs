@@ -218,6 +218,9 @@ fn derivative_arrays(m: &Checked, arrays: &[Array]) -> Vec<(usize, Vec<usize>)> 
             out.push((a.first, Vec::new()));
         }
         out.last_mut().unwrap().1.extend(deps);
+        if m.depends_on_time.contains(&d) {
+            out.last_mut().unwrap().1.push(time_position(m));
+        }
     }
     out.into_iter()
         .map(|(vr, deps)| (vr, arrays_holding(arrays, &deps)))
@@ -233,12 +236,20 @@ fn output_dependencies(m: &Checked, arrays: &[Array], a: &Array) -> Vec<usize> {
     } else {
         m.feedthrough()
     };
-    let knowns: Vec<usize> = table
+    let mut knowns: Vec<usize> = table
         .iter()
         .filter(|(o, _)| a.contains(*o))
         .flat_map(|(_, d)| d.iter().copied())
         .collect();
+    if m.depends_on_time.iter().any(|&p| a.contains(p)) {
+        knowns.push(time_position(m));
+    }
     arrays_holding(arrays, &knowns)
+}
+
+/// The implicit time's position (the last variable), which FMI 3.0 declares.
+fn time_position(m: &Checked) -> usize {
+    m.vars.len() - 1
 }
 
 /// The FMI 3.0 value references an initial unknown's elements depend on in Initialization

@@ -16,7 +16,6 @@ use std::sync::Mutex;
 const INDEX_BITS: u32 = 20;
 const INDEX_MASK: u64 = (1 << INDEX_BITS) - 1;
 const GENERATION_MASK: u64 = (1 << (64 - INDEX_BITS)) - 1;
-const NO_SLOT: u32 = u32::MAX;
 
 struct Slot {
     /// The generation of the handle that owns the slot; 0 while the slot is free.
@@ -24,7 +23,9 @@ struct Slot {
     ptr: AtomicPtr<()>,
     /// The handle of the instance an FMU state belongs to (0 for instances).
     owner: AtomicU64,
-    /// Next free slot (only read and written under the free-list lock).
+    /// Next free slot plus one, 0 for none (only read and written under the free-list
+    /// lock). Slot numbers are stored plus one so that an empty registry is all zero
+    /// bytes: the tables go to .bss instead of megabytes of zeros in the library's file.
     next: AtomicU32,
 }
 
@@ -33,11 +34,11 @@ const EMPTY: Slot = Slot {
     tag: AtomicU64::new(0),
     ptr: AtomicPtr::new(std::ptr::null_mut()),
     owner: AtomicU64::new(0),
-    next: AtomicU32::new(NO_SLOT),
+    next: AtomicU32::new(0),
 };
 
 struct FreeList {
-    /// Most recently freed slot, or NO_SLOT.
+    /// Most recently freed slot plus one, 0 for none.
     head: u32,
     /// Slots below this index have been used at least once.
     high: u32,
@@ -66,7 +67,7 @@ impl<T, const N: usize> Registry<T, N> {
         Registry {
             slots: [EMPTY; N],
             free: Mutex::new(FreeList {
-                head: NO_SLOT,
+                head: 0,
                 high: 0,
                 generation: 0,
             }),
@@ -95,8 +96,8 @@ impl<T, const N: usize> Registry<T, N> {
     /// are in use. `owner` is recorded for `owned_by` (0 for none).
     pub fn insert(&self, value: Box<T>, owner: u64) -> Result<u64, Box<T>> {
         let mut list = self.lock();
-        let index = if list.head != NO_SLOT {
-            let i = list.head;
+        let index = if list.head != 0 {
+            let i = list.head - 1;
             list.head = self.slots[i as usize].next.load(Ordering::Relaxed);
             i
         } else if (list.high as usize) < N {
@@ -172,7 +173,7 @@ impl<T, const N: usize> Registry<T, N> {
         let mut list = self.lock();
         let index = (handle & INDEX_MASK) as u32;
         slot.next.store(list.head, Ordering::Relaxed);
-        list.head = index;
+        list.head = index + 1;
         drop(list);
         // SAFETY: the pointer came from Box::into_raw in `insert`, and the successful
         // compare-exchange made this call its only taker.

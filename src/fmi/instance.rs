@@ -95,6 +95,10 @@ pub struct Rules {
     /// "the FMU is in the same state as before the call", so the partial step is reported
     /// as fmi3DoStep describes it: OK with terminateSimulation and lastSuccessfulTime.
     pub partial_step: Status,
+    /// FMI 3.0 (2.3.1): loggingOn = true enables every category, false every one, the
+    /// status messages too (the callback is then never called). FMI 2.0 leaves status
+    /// messages to the FMU: they stay on, and loggingOn leaves the per-call trace off.
+    pub logging_on_is_all: bool,
 }
 
 /// The spacing of doubles at `x`.
@@ -123,6 +127,9 @@ pub struct Instance {
     time: f64,
     start_time: f64,
     stop_time: Option<f64>,
+    /// Model Exchange: the last event instant (the start, or the last fmi?EnterEventMode);
+    /// time cannot be set before it, the discrete states there cannot be undone.
+    event_time: f64,
     /// Outputs are stale: recompute before the next read.
     dirty: bool,
     log_sink: LogSink,
@@ -135,6 +142,9 @@ pub struct Instance {
     /// whether their values are older than the other outputs'.
     computed_deferred: Vec<Range<usize>>,
     deferred_stale: bool,
+    /// The deferred variables some states leave undefined (NaN, `Model::partial`): not in
+    /// `computed_deferred`, a read of one is refused with Discard.
+    partial: &'static [usize],
     /// Per variable, what the checks of a get or set need, precomputed (values.rs).
     access: Vec<values::Access>,
     /// Per variable, the phases in which any finite Real may be set (0 for other types):
@@ -175,6 +185,7 @@ impl Instance {
         let info = model.info();
         let access = values::access_table(info, model.as_ref());
         let deferred = model.deferred();
+        let partial = model.partial();
         let mut inst = Instance {
             info,
             rules,
@@ -184,12 +195,16 @@ impl Instance {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            event_time: 0.0,
             dirty: true,
             log_sink,
             log_enabled: Vec::new(),
             computed: computed_reals(info, |vr| !deferred.contains(&vr)),
-            computed_deferred: computed_reals(info, |vr| deferred.contains(&vr)),
+            computed_deferred: computed_reals(info, |vr| {
+                deferred.contains(&vr) && !partial.contains(&vr)
+            }),
             deferred_stale: true,
+            partial,
             free_reals: values::free_reals(&access),
             access,
             calls: info.log_categories.iter().position(|c| c.0 == "logCalls"),
@@ -198,10 +213,14 @@ impl Instance {
         // loggingOn turns on every category but the per-call trace: importers built on the
         // FMI Library always pass fmi2True, and tracing every call costs more than the call.
         // fmi2SetDebugLogging turns logCalls on (by name, or with all categories).
+        let strict = rules.logging_on_is_all;
         inst.log_enabled = info
             .log_categories
             .iter()
-            .map(|(name, _)| (logging_on && *name != "logCalls") || name.starts_with("logStatus"))
+            .map(|(name, _)| match strict {
+                true => logging_on,
+                false => (logging_on && *name != "logCalls") || name.starts_with("logStatus"),
+            })
             .collect();
         inst
     }
@@ -417,6 +436,7 @@ impl Instance {
         }
         self.start_time = start;
         self.time = start;
+        self.event_time = start;
         self.stop_time = stop;
         Status::Ok
     }
@@ -426,6 +446,7 @@ impl Instance {
             return s;
         }
         self.time = self.start_time;
+        self.event_time = self.start_time;
         self.phase = Phase::InitializationMode;
         self.dirty = true;
         Status::Ok
@@ -440,7 +461,8 @@ impl Instance {
         let r = (self.model.initialize(&mut self.vars, t))
             .and_then(|()| self.model.update_deferred(&mut self.vars, t))
             .and_then(|()| self.finite(&self.computed))
-            .and_then(|()| self.finite(&self.computed_deferred));
+            .and_then(|()| self.finite(&self.computed_deferred))
+            .and_then(|()| self.defined(self.partial.iter().map(|&vr| vr as u32)));
         if let Err(e) = r {
             return self.error(func, &format!("initialization failed: {e}"));
         }
@@ -475,6 +497,7 @@ impl Instance {
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
+        self.event_time = 0.0;
         self.dirty = true;
         Status::Ok
     }
@@ -565,6 +588,7 @@ impl Instance {
             time: self.time,
             start_time: self.start_time,
             stop_time: self.stop_time,
+            event_time: self.event_time,
             dirty: self.dirty,
             vars: self.vars.clone(),
             model: self.model.clone_box(),
@@ -602,6 +626,7 @@ impl Instance {
         self.time = s.time;
         self.start_time = s.start_time;
         self.stop_time = s.stop_time;
+        self.event_time = s.event_time;
         self.dirty = s.dirty;
         // The snapshot's deferred outputs may be older than its other outputs.
         self.deferred_stale = true;
@@ -649,6 +674,7 @@ impl Instance {
             time: s.time,
             start: s.start_time,
             stop: s.stop_time,
+            event: s.event_time,
         };
         if let Err(e) = state::validate(self.info, s.model.as_ref(), &times, s.vars.values()) {
             return Err(self.error(

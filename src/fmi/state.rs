@@ -1,8 +1,10 @@
 //! FMU states (fmi2GetFMUstate and friends) and their portable byte format.
 //!
-//! Format version 2, all numbers little-endian:
+//! Format version 3, all numbers little-endian:
 //! magic "SMCFMUST", u16 version, u16 + bytes model identifier, u16 + bytes GUID,
-//! u8 phase, u8 interface (0 Co-Simulation, 1 Model Exchange), f64 time, f64 start time, u8 stop defined, f64 stop time, u8 outputs stale,
+//! u8 phase, u8 interface (0 Co-Simulation, 1 Model Exchange), f64 time, f64 start time,
+//! u8 stop defined, f64 stop time, f64 time of the last event instant (Model Exchange: time
+//! cannot be set before it; the start time otherwise), u8 outputs stale,
 //! u32 n + n f64 variable values (by value reference), u32 m + m f64 internal model state,
 //! u32 CRC-32 of everything before it. Nothing is a raw struct copy or a pointer.
 
@@ -10,7 +12,7 @@ use super::instance::{Phase, TIME_TOLERANCE};
 use crate::model::{Causality, DynModel, ModelInfo, Restoring, VarType, Vars};
 
 pub const MAGIC: &[u8; 8] = b"SMCFMUST";
-pub const FORMAT_VERSION: u16 = 2;
+pub const FORMAT_VERSION: u16 = 3;
 
 /// A saved instance state.
 pub struct Snapshot {
@@ -21,6 +23,8 @@ pub struct Snapshot {
     pub time: f64,
     pub start_time: f64,
     pub stop_time: Option<f64>,
+    /// The last event instant (Model Exchange), before which time cannot be set.
+    pub event_time: f64,
     pub dirty: bool,
     pub vars: Vars,
     pub model: Box<dyn DynModel>,
@@ -42,6 +46,7 @@ pub fn serialize(info: &ModelInfo, s: &Snapshot) -> Vec<u8> {
     b.extend_from_slice(&s.start_time.to_le_bytes());
     b.push(s.stop_time.is_some() as u8);
     b.extend_from_slice(&s.stop_time.unwrap_or(0.0).to_le_bytes());
+    b.extend_from_slice(&s.event_time.to_le_bytes());
     b.push(s.dirty as u8);
     for list in [s.vars.values(), &internal[..]] {
         b.extend_from_slice(&(list.len() as u32).to_le_bytes());
@@ -59,6 +64,7 @@ pub struct Times {
     pub time: f64,
     pub start: f64,
     pub stop: Option<f64>,
+    pub event: f64,
 }
 
 /// The rules every state obeys, whether made by calls or read from bytes: the same as
@@ -80,6 +86,12 @@ pub fn validate(
             t.time, t.start
         ));
     }
+    if !(t.event.is_finite() && t.event >= t.start - tol && t.event <= t.time + tol) {
+        return Err(format!(
+            "its last event instant {} is not between its start time {} and its time {}",
+            t.event, t.start, t.time
+        ));
+    }
     if let Some(stop) = t.stop {
         if !stop.is_finite() || stop < t.start || t.time > stop + tol {
             return Err(format!(
@@ -98,7 +110,8 @@ pub fn validate(
     }
     for (v, x) in info.variables.iter().zip(values) {
         let ok = match v.ty {
-            VarType::Real => x.is_finite(),
+            // NaN: a partial variable (`Model::partial`) without a value at this state.
+            VarType::Real => x.is_finite() || (x.is_nan() && model.partial().contains(&v.vr)),
             VarType::Integer => x.fract() == 0.0 && (i32::MIN as f64..=i32::MAX as f64).contains(x),
             VarType::Boolean => *x == 0.0 || *x == 1.0,
             VarType::String => false,
@@ -215,12 +228,14 @@ pub fn deserialize(
     let start_time = r.f64()?;
     let stop_defined = r.flag("stop time")?;
     let stop = r.f64()?;
+    let event = r.f64()?;
     let dirty = r.flag("outputs stale")?;
     let values = r.f64s(info.variables.len())?;
     let times = Times {
         time,
         start: start_time,
         stop: stop_defined.then_some(stop),
+        event,
     };
     if !stop.is_finite() {
         return Err("its stop time is not finite".into());
@@ -246,6 +261,7 @@ pub fn deserialize(
         time,
         start_time,
         stop_time: times.stop,
+        event_time: event,
         dirty,
         vars,
         model: model.clone_box(),
@@ -267,6 +283,7 @@ mod tests {
             time,
             start_time: start,
             stop_time: stop,
+            event_time: start,
             dirty: true,
             vars: Vars::new(info),
             model: (entry.create)(),

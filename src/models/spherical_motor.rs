@@ -169,13 +169,26 @@ impl Model for SphericalMotor {
             ));
         }
         vars.set(v::ENERGY, energy);
-        // The disturbance drawn once for both outputs (a Box-Muller draw per axis).
-        let ddq = self.accelerations_sc(vars, &dist, sb, cb)?;
-        vars.set_vec3(v::DDQ, &ddq);
+        // The disturbance drawn once for both outputs (a Box-Muller draw per axis). At the
+        // singularity ddq has no value (NaN: a read of it is refused, the rest still read).
+        let ddq = self.accelerations_sc(vars, &dist, sb, cb);
+        vars.set_vec3(v::DDQ, &ddq.unwrap_or(Vector3::repeat(f64::NAN)));
         let mut z = [0.0];
         self.singularity_indicator(&mut z);
         vars.set(v::SINGULARITY_INDICATOR, z[0]);
         Ok(())
+    }
+
+    fn partial() -> &'static [usize] {
+        &v::DDQ
+    }
+
+    fn why_undefined(&self, vars: &Vars, time: f64) -> String {
+        let d = disturbance(vars);
+        match self.accelerations(vars, &self.disturbance_at(&d, time)) {
+            Err(e) => e,
+            Ok(_) => "defined".into(),
+        }
     }
 
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {

@@ -107,7 +107,7 @@ pub struct Fmu {
     pub guid: String,
     pub api: Api,
     guid_c: CString,
-    dir: PathBuf,
+    pub dir: PathBuf,
 }
 
 /// Where the packaged FMUs are: target/fmu, or $SMC_FMU_DIR (to run the suites against

@@ -99,7 +99,7 @@ pub struct Fmu3 {
     pub id: String,
     pub token: CString,
     pub api: Api3,
-    dir: PathBuf,
+    pub dir: PathBuf,
 }
 
 /// One logged message: (status, category, text).
@@ -145,7 +145,7 @@ impl Fmu3 {
             self.token.as_ptr(),
             std::ptr::null(),
             0,
-            0,
+            1, // loggingOn: FMI 3.0 logs nothing, not even errors, without it
             log as *const Messages as *mut c_void,
             Some(record),
         )
@@ -158,7 +158,7 @@ impl Fmu3 {
             self.token.as_ptr(),
             std::ptr::null(),
             0,
-            0,
+            1, // loggingOn
             0,
             0,
             std::ptr::null(),

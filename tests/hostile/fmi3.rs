@@ -162,7 +162,7 @@ fn refused_instantiations(f: &Fmu3) {
     // fmi3InstantiateCoSimulation(name, token, eventModeUsed, required variables).
     let cs = move |n: fmi3String, t: fmi3String, event: u8, req: usize| unsafe {
         let r = if req > 0 { &vr as *const u32 } else { null() };
-        (a.fmi3InstantiateCoSimulation)(n, t, null(), 0, 0, event, 0, r, req, env, logger, None)
+        (a.fmi3InstantiateCoSimulation)(n, t, null(), 0, 1, event, 0, r, req, env, logger, None)
     };
     type Inst<'a> = Box<dyn Fn() -> fmi3Instance + 'a>;
     let mut cases: Vec<(&str, Inst)> = vec![
@@ -186,7 +186,7 @@ fn refused_instantiations(f: &Fmu3) {
                     tok,
                     null(),
                     0,
-                    0,
+                    1,
                     env,
                     logger,
                     None,
@@ -201,7 +201,7 @@ fn refused_instantiations(f: &Fmu3) {
         cases.push((
             "Model Exchange",
             Box::new(move || unsafe {
-                (a.fmi3InstantiateModelExchange)(name, tok, null(), 0, 0, env, logger)
+                (a.fmi3InstantiateModelExchange)(name, tok, null(), 0, 1, env, logger)
             }),
         ));
     }

@@ -56,7 +56,7 @@ fn in_me_phase(f: &Fmu3, phase: MePhase) -> Inst3<'_> {
     i
 }
 
-const FUNCS: [&str; 20] = [
+const FUNCS: [&str; 21] = [
     "fmi3SetDebugLogging",
     "fmi3EnterInitializationMode",
     "fmi3ExitInitializationMode",
@@ -66,6 +66,7 @@ const FUNCS: [&str; 20] = [
     "fmi3SetFloat64",
     "fmi3EnterEventMode",
     "fmi3UpdateDiscreteStates",
+    "fmi3EvaluateDiscreteStates",
     "fmi3EnterContinuousTimeMode",
     "fmi3CompletedIntegratorStep",
     "fmi3SetTime",
@@ -83,7 +84,9 @@ const FUNCS: [&str; 20] = [
 /// Instantiated, Initialization Mode, Event Mode, the Initialized super state, Terminated)
 /// and section 3.2 (Continuous-Time Mode).
 fn allowed(func: &str) -> &'static [MePhase] {
+    // 2.3.2: in Instantiated, "get variable start values" (tau has one).
     const GET: &[MePhase] = &[
+        M::Instantiated,
         M::Initialization,
         M::Event,
         M::ContinuousTime,
@@ -92,19 +95,22 @@ fn allowed(func: &str) -> &'static [MePhase] {
         M::Failed,
     ];
     match func {
-        "fmi3SetDebugLogging"
-        | "fmi3Reset"
-        | "fmi3GetFMUState"
-        | "fmi3GetNominalsOfContinuousStates"
-        | "fmi3GetNumberOfContinuousStates"
-        | "fmi3GetNumberOfEventIndicators" => &ME_PHASES,
+        "fmi3SetDebugLogging" | "fmi3Reset" | "fmi3GetFMUState" => &ME_PHASES,
+        // 3.2: the nominals from Initialization Mode on; the numbers where the structure
+        // may change, Instantiated and Event Mode (Stopping is Event Mode too).
+        "fmi3GetNominalsOfContinuousStates" => &GET[1..],
+        "fmi3GetNumberOfContinuousStates" | "fmi3GetNumberOfEventIndicators" => {
+            &[M::Instantiated, M::Event, M::Stopping]
+        }
+        // providesEvaluateDiscreteStates = false: ignored in Event Mode (2.3.5).
+        "fmi3EvaluateDiscreteStates" => &[M::Event],
         "fmi3EnterInitializationMode" => &[M::Instantiated],
         "fmi3ExitInitializationMode" => &[M::Initialization],
         "fmi3Terminate" => &[M::Event, M::ContinuousTime, M::Stopping],
-        "fmi3GetFloat64"
-        | "fmi3GetContinuousStateDerivatives"
+        "fmi3GetFloat64" => GET,
+        "fmi3GetContinuousStateDerivatives"
         | "fmi3GetEventIndicators"
-        | "fmi3GetContinuousStates" => GET,
+        | "fmi3GetContinuousStates" => &GET[1..],
         // The input tau: start values, then inputs in Event and Continuous-Time Mode.
         "fmi3SetFloat64" => &[
             M::Instantiated,
@@ -139,6 +145,7 @@ unsafe fn call(a: &crate::common::dl3::Api3, c: fmi3Instance, func: &str) -> fmi
         "fmi3SetFloat64" => (a.fmi3SetFloat64)(c, &tau, 1, x.as_ptr(), 3),
         "fmi3EnterEventMode" => (a.fmi3EnterEventMode)(c),
         "fmi3UpdateDiscreteStates" => (a.fmi3UpdateDiscreteStates)(c, bp, bp, bp, bp, bp, &mut t),
+        "fmi3EvaluateDiscreteStates" => (a.fmi3EvaluateDiscreteStates)(c),
         "fmi3EnterContinuousTimeMode" => (a.fmi3EnterContinuousTimeMode)(c),
         "fmi3CompletedIntegratorStep" => (a.fmi3CompletedIntegratorStep)(c, 1, bp, bp),
         "fmi3SetTime" => (a.fmi3SetTime)(c, 0.0),
@@ -417,7 +424,7 @@ unsafe fn ahead_and_back(f: &Fmu3) {
     let said = i
         .errors()
         .first()
-        .is_some_and(|e| e.contains("cannot go back"));
+        .is_some_and(|e| e.contains("cannot be undone"));
     check(steps == [fmi3OK; 4] && early == fmi3Error && said, || {
         format!(
             "time set back before the last event: {steps:?} {early} {:?}",

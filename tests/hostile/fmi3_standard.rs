@@ -191,7 +191,9 @@ pub fn funcs3() -> Vec<String> {
 /// machine (not from the implementation), for the states this FMU can reach.
 pub fn allowed3(func: &str) -> &'static [Phase] {
     const ALL: &[Phase] = &PHASES;
+    // 2.3.2: in Instantiated, "get variable start values" (the calls here read none).
     const GET: &[Phase] = &[
+        Instantiated,
         InitializationMode,
         StepComplete,
         StepFailed,

@@ -97,7 +97,10 @@ class Slave3(Slave):
         self._logger = fmi3LogMessageCallback(log)
         self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(logMessage=self._logger)
+        # FMI 3.0: loggingOn = false silences the FMU, errors included, and true turns on
+        # every category, the per-call trace too: on, then the trace off.
+        self.fmu.instantiate(loggingOn=True, logMessage=self._logger)
+        self.fmu.setDebugLogging(False, ["logCalls"])
 
     def _element(self, name):
         """(variable, 0-based element index or None for a whole variable)."""

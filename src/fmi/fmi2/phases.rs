@@ -71,6 +71,7 @@ const CO_SIMULATION: Rules = Rules {
     do_step: DO_STEP,
     model_exchange: false,
     partial_step: Status::Discard,
+    logging_on_is_all: false,
 };
 
 pub static RULES: Rules = CO_SIMULATION;

@@ -49,6 +49,22 @@ pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Statu
     })
 }
 
+/// providesEvaluateDiscreteStates = false: in Event Mode the call is ignored (2.3.5), the
+/// discrete states change only in fmi3UpdateDiscreteStates.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3EvaluateDiscreteStates";
+    with_instance(instance, F, |inst| {
+        if !inst.rules().model_exchange {
+            return no_event_mode(inst, F);
+        }
+        match inst.begin(F, allowed::EVENT) {
+            Ok(()) => Status::Ok,
+            Err(s) => s,
+        }
+    })
+}
+
 #[no_mangle]
 pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     instance: fmi3Instance,
@@ -237,7 +253,7 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
         instance,
         names,
         q,
-        allowed::STRUCTURE,
+        allowed::NOMINALS,
         nominals,
         nContinuousStates,
     )
@@ -252,7 +268,7 @@ unsafe fn count(
 ) -> fmi3Status {
     with_me(c, func, |inst| {
         let out = try_status!(out_arg(inst, func, arg, n));
-        *out = try_status!(inst.count_of(func, allowed::STRUCTURE, which));
+        *out = try_status!(inst.count_of(func, allowed::COUNTS, which));
         Status::Ok
     })
 }

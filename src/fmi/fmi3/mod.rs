@@ -101,13 +101,16 @@ unsafe fn model_for(
     shims::model_for("instantiationToken", token)
 }
 
-/// Logs why fmi3Instantiate* refused and returns NULL.
-fn refuse(logger: Logger, func: &str, message: &str) -> fmi3Instance {
-    logger.call(
-        Status::Error,
-        "logStatusError",
-        &format!("{func}: {message}"),
-    );
+/// Logs why fmi3Instantiate* refused (if loggingOn: 2.3.1 allows no callback otherwise)
+/// and returns NULL.
+fn refuse(logger: Logger, logging: bool, func: &str, message: &str) -> fmi3Instance {
+    if logging {
+        logger.call(
+            Status::Error,
+            "logStatusError",
+            &format!("{func}: {message}"),
+        );
+    }
     std::ptr::null_mut()
 }
 
@@ -124,10 +127,10 @@ unsafe fn instantiate(
     let result = catch_unwind(AssertUnwindSafe(|| {
         let entry = match model_for(str_arg(name), token) {
             Ok(e) => e,
-            Err(m) => return refuse(logger, func, &m),
+            Err(m) => return refuse(logger, logging, func, &m),
         };
         if let Some(why) = refusal(entry) {
-            return refuse(logger, func, &why);
+            return refuse(logger, logging, func, &why);
         }
         let sink = Box::new(move |s: Status, cat: &str, msg: &str| logger.call(s, cat, msg));
         let mut instance = Instance::new((entry.create)(), rules, logging, sink);
@@ -138,7 +141,7 @@ unsafe fn instantiate(
             "logEvents",
             &format!("{func}: {id} instantiated"),
         );
-        shims::register(&FRONT, instance).unwrap_or_else(|m| refuse(logger, func, &m))
+        shims::register(&FRONT, instance).unwrap_or_else(|m| refuse(logger, logging, func, &m))
     }));
     result.unwrap_or(std::ptr::null_mut())
 }

@@ -19,7 +19,9 @@ pub const ANY_BUT_FATAL: &[Phase] = &[
 pub const ENTER_INIT: &[Phase] = &[Instantiated];
 pub const EXIT_INIT: &[Phase] = &[InitializationMode];
 pub const TERMINATE: &[Phase] = &[StepComplete, StepFailed];
+/// Getting values: in Instantiated the start values (2.3.2), later any value.
 pub const GET: &[Phase] = &[
+    Instantiated,
     InitializationMode,
     StepComplete,
     StepFailed,
@@ -80,6 +82,7 @@ const CO_SIMULATION: Rules = Rules {
     do_step: DO_STEP,
     model_exchange: false,
     partial_step: Status::Ok,
+    logging_on_is_all: true,
 };
 
 pub static RULES: Rules = CO_SIMULATION;
@@ -93,8 +96,31 @@ pub mod me {
     // FMI 3.0's Model Exchange states allow the same calls as FMI 2.0's, but for
     // fmi3EnterEventMode (below).
     pub use crate::fmi::fmi2::phases::me::{
-        ANY_BUT_FATAL, CONTINUOUS_TIME, EVALUATE, EVENT, GET, NOMINALS as STRUCTURE, SET, TERMINATE,
+        ANY_BUT_FATAL, CONTINUOUS_TIME, EVALUATE, EVENT, SET, TERMINATE,
     };
+
+    /// Getting values: in Instantiated the start values (2.3.2), later any value.
+    pub const GET: &[Phase] = &[
+        Instantiated,
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    /// fmi3GetNominalsOfContinuousStates: from Initialization Mode on (3.2, 2.3.3).
+    pub const NOMINALS: &[Phase] = &[
+        InitializationMode,
+        EventMode,
+        ContinuousTimeMode,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    /// fmi3GetNumberOfContinuousStates and ...EventIndicators: Instantiated and Event Mode
+    /// (StepFailed is Event Mode too), where the model structure can change.
+    pub const COUNTS: &[Phase] = &[Instantiated, EventMode, StepFailed];
 
     /// From Continuous-Time Mode (FMI 2.0 allows Event Mode too; FMI 3.0 does not).
     pub const ENTER_EVENT: &[Phase] = CONTINUOUS_TIME;

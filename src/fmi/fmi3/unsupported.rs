@@ -23,7 +23,6 @@ type Vr = *const fmi3ValueReference;
 
 unsupported! {
     fmi3EnterStepMode() => "Event Mode (hasEventMode = false), which fmi3EnterStepMode would leave, is";
-    fmi3EvaluateDiscreteStates() => "evaluating discrete states (providesEvaluateDiscreteStates = false) is";
     fmi3GetOutputDerivatives(vr: Vr, nvr: size_t, orders: *const fmi3Int32, values: *mut fmi3Float64, n: size_t) => "output derivatives (maxOutputDerivativeOrder = 0) are";
     fmi3GetDirectionalDerivative(u: Vr, nu: size_t, k: Vr, nk: size_t, seed: *const fmi3Float64, ns: size_t, sens: *mut fmi3Float64, nsens: size_t) => "directional derivatives (providesDirectionalDerivatives = false) are";
     fmi3GetAdjointDerivative(u: Vr, nu: size_t, k: Vr, nk: size_t, seed: *const fmi3Float64, ns: size_t, sens: *mut fmi3Float64, nsens: size_t) => "adjoint derivatives (providesAdjointDerivatives = false) are";
@@ -46,6 +45,7 @@ unsupported! {
 fn refuse_interface(
     log: fmi3LogMessageCallback,
     env: fmi3InstanceEnvironment,
+    logging: bool,
     func: &str,
     what: &str,
 ) -> fmi3Instance {
@@ -53,7 +53,7 @@ fn refuse_interface(
     let msg = format!(
         "{what} is not provided: this FMU has no ScheduledExecution (use fmi3InstantiateCoSimulation)"
     );
-    catch_unwind(|| refuse(logger, func, &msg)).unwrap_or(std::ptr::null_mut())
+    catch_unwind(|| refuse(logger, logging, func, &msg)).unwrap_or(std::ptr::null_mut())
 }
 
 #[no_mangle]
@@ -62,7 +62,7 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _instantiationToken: fmi3String,
     _resourcePath: fmi3String,
     _visible: fmi3Boolean,
-    _loggingOn: fmi3Boolean,
+    loggingOn: fmi3Boolean,
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: fmi3LogMessageCallback,
     _clockUpdate: fmi3ClockUpdateCallback,
@@ -70,5 +70,5 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _unlockPreemption: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
     let (func, what) = ("fmi3InstantiateScheduledExecution", "Scheduled Execution");
-    refuse_interface(logMessage, instanceEnvironment, func, what)
+    refuse_interface(logMessage, instanceEnvironment, loggingOn != 0, func, what)
 }

@@ -67,6 +67,14 @@ impl Instance {
         if !t.is_finite() {
             return self.error(func, &format!("time = {t} is not a finite number"));
         }
+        let tol = |x: f64| super::TIME_TOLERANCE * x.abs().max(1.0);
+        if t < self.event_time - tol(self.event_time) {
+            let why = match self.event_time == self.start_time {
+                true => format!("it is before startTime = {}", self.start_time),
+                false => format!("it is before the last event instant {}, whose discrete states cannot be undone", self.event_time),
+            };
+            return self.error(func, &format!("time = {t}: {why}"));
+        }
         if let Err(e) = self.model.check_time(&self.vars, t) {
             return self.error(func, &format!("time = {t}: {e}"));
         }
@@ -74,7 +82,17 @@ impl Instance {
         // solver probing beyond the event (and then interpolating back) expects.
         self.time = t;
         self.dirty = true;
-        Status::Ok
+        // Past stopTime: a Warning, not the Error the standard asks for. Solvers step past
+        // the last output point and interpolate back (fmpy's CVode does, by up to 1/50 of
+        // the run), and an Error there would end every such run at its last interval.
+        match self.stop_time.filter(|&s| t > s + tol(s)) {
+            Some(stop) => {
+                let msg = format!("{func}: time = {t} is after stopTime = {stop}: the values there are outside the experiment (a solver's step past its last output point)");
+                self.log(Status::Warning, "logStatusWarning", &msg);
+                Status::Warning
+            }
+            None => Status::Ok,
+        }
     }
 
     pub fn set_states(&mut self, func: &str, allowed: &[Phase], x: &[f64]) -> Status {
@@ -146,6 +164,7 @@ impl Instance {
             return s;
         }
         self.phase = Phase::EventMode;
+        self.event_time = self.time;
         Status::Ok
     }
 

@@ -67,7 +67,8 @@ fn settable_in(v: &VarInfo, state: bool, phase: Phase) -> bool {
     match (v.causality, phase) {
         (Causality::Input, _) => true,
         // FMI 2.0.1 and later: a continuous state by fmi2SetReal, as fmi2SetContinuousStates.
-        (_, Phase::ContinuousTimeMode) if state => true,
+        // FMI 3.0.2 errata: in Event Mode too (a continuous state with reinit = false).
+        (_, Phase::ContinuousTimeMode | Phase::EventMode) if state => true,
         (Causality::Parameter, Phase::Instantiated | Phase::InitializationMode) => {
             v.variability != Variability::Constant
         }
@@ -198,6 +199,52 @@ impl Instance {
         Ok(())
     }
 
+    /// Before initialization only start values can be read (FMI 3.0, 2.3.2): a computed
+    /// variable, or time, has none yet.
+    fn start_values_only(&mut self, func: &str, vrs: impl Iterator<Item = u32>) -> Check {
+        let info = self.info;
+        let no_start = |vr: u32| {
+            info.variable(vr as usize)
+                .is_none_or(|v| v.causality.is_computed())
+        };
+        match vrs.into_iter().find(|&vr| no_start(vr)) {
+            None => Ok(()),
+            Some(vr) => {
+                let name = info.variable(vr as usize).map_or("time", |v| v.name);
+                Err(self.error(func, &format!("'{name}' has no start value: it is computed, and can be read from {}EnterInitializationMode on", self.rules.prefix)))
+            }
+        }
+    }
+
+    /// Why one of `vrs` has no value at the current state (a `Model::partial` variable
+    /// left NaN), if one has none.
+    pub(super) fn defined(&self, vrs: impl Iterator<Item = u32>) -> Result<(), String> {
+        let mut vrs = vrs.filter(|&vr| self.partial.contains(&(vr as usize)));
+        match vrs.find(|&vr| self.vars.get(vr as usize).is_nan()) {
+            None => Ok(()),
+            Some(vr) => {
+                let time = self.time;
+                Err(format!(
+                    "'{}' has no value at the current state (t = {time}): {}",
+                    self.info.variables[vr as usize].name,
+                    self.model.why_undefined(&self.vars, time)
+                ))
+            }
+        }
+    }
+
+    /// After the outputs are brought up to date for a read of `vrs`: Discard (logged) if
+    /// one of them has no value at this state; the values are then not to be used.
+    fn undefined_among(&self, func: &str, vrs: impl Iterator<Item = u32>) -> Check {
+        if self.partial.is_empty() {
+            return Ok(());
+        }
+        self.defined(vrs).map_err(|e| {
+            self.log(Status::Discard, "logStatusDiscard", &format!("{func}: {e}"));
+            Status::Discard
+        })
+    }
+
     /// Whether any of `vrs` is a deferred output (never, for a model without any).
     fn any_deferred(&self, mut vrs: impl Iterator<Item = u32>) -> bool {
         let deferred = |vr: u32| self.access.get(vr as usize).is_some_and(|a| a.deferred);
@@ -249,10 +296,20 @@ impl Instance {
                 }
             }
         }
+        if self.phase == Phase::Instantiated {
+            if let Err(s) = self.start_values_only(func, vrs.clone()) {
+                return s;
+            }
+            for (i, vr) in vrs.enumerate() {
+                put(i, self.vars.get(vr as usize));
+            }
+            return Status::Ok;
+        }
         let deferred = self.any_deferred(vrs.clone());
         if let Err(s) = self.refresh_for(func, deferred) {
             return s;
         }
+        let undefined = self.undefined_among(func, vrs.clone()).err();
         let time = self.info.time_vr();
         for (i, vr) in vrs.enumerate() {
             let vr = vr as usize;
@@ -265,7 +322,7 @@ impl Instance {
                 },
             );
         }
-        Status::Ok
+        undefined.unwrap_or(Status::Ok)
     }
 
     /// Why variable `v` may not be set in the current phase, if it may not.
@@ -348,8 +405,10 @@ impl Instance {
             let a = self.access.get(vr as usize);
             a.is_some_and(|a| a.ty == VarType::Real)
         };
-        let quick =
-            self.plain_call(self.rules.get) && vrs.len() == out.len() && vrs.iter().all(real);
+        let quick = self.plain_call(self.rules.get)
+            && self.phase != Phase::Instantiated
+            && vrs.len() == out.len()
+            && vrs.iter().all(real);
         if !quick {
             return self.get(func, VarType::Real, vrs.iter().copied(), |i, x| out[i] = x);
         }
@@ -360,7 +419,11 @@ impl Instance {
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = self.vars.get(vr as usize);
         }
-        Status::Ok
+        match deferred {
+            true => self.undefined_among(func, vrs.iter().copied()).err(),
+            false => None,
+        }
+        .unwrap_or(Status::Ok)
     }
 
     /// Writes the variables `vrs` of type `ty` from `value(i)` (an Err is a value the
@@ -404,7 +467,7 @@ impl Instance {
             }
             any = true;
         }
-        if self.phase == Phase::ContinuousTimeMode {
+        if matches!(self.phase, Phase::ContinuousTimeMode | Phase::EventMode) {
             if let Err(s) = self.set_states_by_value(func, vrs.clone(), &value) {
                 return s;
             }

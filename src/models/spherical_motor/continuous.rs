@@ -182,8 +182,10 @@ impl SphericalMotor {
                 stop: Some(why),
             };
         }
+        // Only the held kind has intervals: with the disturbance off or band-limited the
+        // hold time means nothing, and its interval count could exceed any integer.
         let k = d.interval(time);
-        self.held = Some(k);
+        self.held = d.is_held().then_some(k);
         let stop = self.singular_at_event();
         if stop.is_none() {
             self.event_beta = Some(self.q[1]);
