@@ -389,9 +389,26 @@ impl Mamdani {
     }
 }
 
+/// Over what the centroid of the PD-like controller's output runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputSupport {
+    /// The output universe [-1.5, 1.5], which cuts the NB and PB triangles in half
+    /// (docs/spec.md section 4; the reading the paper's Table 2 agrees with inside).
+    Universe,
+    /// The sets' whole supports, [-2, 2]: NB and PB are full triangles (the reading of
+    /// the paper's worked example, whose centre of gravity is a full PB's, 1.5).
+    FullSets,
+}
+
 /// The PD-like fuzzy controller of docs/spec.md section 4: e in [-0.1, 0.1] (7 sets), de in
 /// [-1, 1] (3 sets), output in [-1.5, 1.5] (7 sets), 21 rules.
 pub fn pd_like() -> Mamdani {
+    pd_like_with(OutputSupport::Universe)
+}
+
+/// `pd_like` with the centroid over `support` (the paper's two readings, docs/spec.md
+/// section 4 and tests/fuzzy_paper.rs).
+pub fn pd_like_with(support: OutputSupport) -> Mamdani {
     // Centres -0.1 + k/30, written (k - 3)/30 so that they are exactly symmetric about 0.
     let e_sets = (0..7)
         .map(|k| Triangle::centred((k as f64 - 3.0) / 30.0, 1.0 / 30.0))
@@ -430,8 +447,8 @@ pub fn pd_like() -> Mamdani {
             sets: de_sets,
         },
         Variable {
-            min: -1.5,
-            max: 1.5,
+            min: if support == OutputSupport::Universe { -1.5 } else { -2.0 },
+            max: if support == OutputSupport::Universe { 1.5 } else { 2.0 },
             sets: out_sets,
         },
         rules,

@@ -23,7 +23,7 @@ SCENARIOS = {
 # The band-limited disturbance (the plant's disturbance_kind = 1): the torque it needs is
 # smooth, so chattering is compared in the scenarios without the held disturbance.
 BAND_LIMITED = {"disturbance_kind": 1, "disturbance_bandwidth": 2.0}
-# Every scenario of the study: the engines and orchestrations run SCENARIOS (the paper's).
+# Every scenario of the study: the engines and orchestrations run SCENARIOS (docs/spec.md section 5).
 STUDY_SCENARIOS = {**SCENARIOS, "uncertain_smooth": {**SCENARIOS["uncertain"], **BAND_LIMITED}}
 # Where chattering is compared; the held disturbance ("uncertain") is for the error.
 CHATTER_SCENARIOS = ("nominal", "uncertain_smooth")
