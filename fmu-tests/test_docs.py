@@ -5,10 +5,11 @@ its generator last wrote (results/blocks/NAME.md)."""
 import pathlib
 import re
 import subprocess
+import sys
 
 import pytest
 
-from smcstudy.reports import readme
+from smcstudy.reports import capabilities, readme, stamp
 
 ROOT = readme.ROOT
 PAGES = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
@@ -27,6 +28,27 @@ def test_every_relative_link_resolves(page):
         assert (page.parent / target).resolve().exists(), f"{page.name}: {target}"
 
 
+def tracked_tops():
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    return {f.split("/")[0] for f in files}
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_every_backticked_repository_path_exists(page):
+    """A path in backticks that starts at a tracked top-level file or folder (src/..., docs/...,
+    Cargo.toml) names something that exists; placeholders (<Model>, *, {a,b}) and target/
+    (built, not tracked) are left out."""
+    tops, missing = tracked_tops(), []
+    for span in re.findall(r"`([^`\n]+)`", page.read_text()):
+        for word in span.split():
+            path = word.strip(".,;:()'\"")
+            if path.split("/")[0] not in tops or re.search(r"[<>*{}$\[\]]", path):
+                continue
+            if ("/" in path or "." in path) and not (ROOT / path).exists():
+                missing.append(path)
+    assert not missing, f"{page.name}: {missing}"
+
+
 def test_nothing_points_outside_the_repository():
     files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
     texts = [f for f in files if f.endswith((".md", ".rs", ".py", ".sh", ".toml", ".xml", ".txt")) and (ROOT / f).exists()]
@@ -35,15 +57,51 @@ def test_nothing_points_outside_the_repository():
     assert not bad, bad
 
 
+# How each block is made: the main job's study and sweep, the benchmarks, the capabilities.
+MAKERS = {"study": "./scripts/run.sh", "sweep": "./scripts/run.sh", "bench": "scripts/bench.sh",
+          "sweep-bench": "python -m smcstudy bench-sweep", "capabilities": "python -m smcstudy capabilities"}
+
+
 @pytest.mark.parametrize("name", sorted(readme.WHERE))
 def test_generated_blocks_are_what_their_generators_wrote(name):
     kept = readme.BLOCKS / f"{name}.md"
-    assert kept.exists(), f"no {kept}: run the block's generator"
+    assert kept.exists(), f"no {kept}: run {MAKERS[name]}"
     assert readme.block(name) == kept.read_text().rstrip("\n"), (
         f"the {name} block of {readme.WHERE[name].name} differs from results/blocks/{name}.md: regenerate it "
-        "(./scripts/run.sh for study and sweep, scripts/bench.sh for bench, scripts/smcstudy/bench/sweep_bench.py, "
-        "scripts/smcstudy/reports/capabilities.py) instead of editing it")
+        f"({MAKERS[name]}) instead of editing it")
 
 
-def test_bench_block_is_results_bench_md():
-    assert readme.block("bench") == (ROOT / "results" / "bench.md").read_text().strip()
+@pytest.mark.parametrize("name", sorted(readme.WHERE))
+def test_every_block_was_made_from_the_fmus_this_checkout_builds(name):
+    """Each block ends in the digest of the FMUs it was made from (stamp.py): the slow ones
+    (the study, the sweep, the benchmarks) must be rerun whenever the FMUs change."""
+    carried = stamp.of(readme.block(name) or "")
+    assert carried is not None, f"the {name} block carries no stamp: rerun {MAKERS[name]}"
+    assert carried == stamp.digest(), (
+        f"the {name} block was made from other FMUs (digest {carried}, these {stamp.digest()}): rerun {MAKERS[name]}")
+
+
+def test_the_cheap_block_is_its_generator_output_now():
+    """The capability table, regenerated from the packaged FMUs, is the block to the byte."""
+    assert readme.block("capabilities") == stamp.stamped(capabilities.table()).strip()
+
+
+COMMANDS = sorted(__import__("smcstudy.__main__", fromlist=["COMMANDS"]).COMMANDS)
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_every_cli_command_answers_help_without_running(command):
+    before = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
+    r = subprocess.run([sys.executable, "-m", "smcstudy", command, "--help"], cwd=ROOT, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0 and "usage" in r.stdout.lower(), (r.returncode, r.stdout[-300:], r.stderr[-300:])
+    after = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
+    assert after == before, "--help wrote files"
+
+
+def test_the_sweep_benchmark_still_runs():
+    """The slow generator at its smallest (a few runs, one law): it runs and makes its table."""
+    r = subprocess.run([sys.executable, "-m", "smcstudy", "bench-sweep", "--tiny"], cwd=ROOT, capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "runs per second" in r.stdout and "| container stepped in C over the whole run |" in r.stdout

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs the C-ABI benchmark (cargo bench) on freshly packaged FMUs, keeps its tables in
-# results/bench.md and rewrites the bench block of docs/performance.md with them.
+# Runs the C-ABI benchmark (cargo bench) on freshly packaged FMUs and rewrites the bench
+# block of docs/performance.md with its tables (kept, stamped with the FMUs' digest, in
+# results/blocks/bench.md).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -28,8 +29,8 @@ RUSTFLAGS="" CARGO_TARGET_DIR="$root/target/default-flags" cargo build --release
 SMC_FMU_BASELINE="$baseline/target/release/libsmc_fmu.so" SMC_FMU_BASELINE_REV="$baseline_rev" \
   SMC_FMU_SLP_LIBRARY="$root/target/default-flags/release/libsmc_fmu.so" \
   cargo bench --bench fmu_abi
-cp target/bench-results.md results/bench.md
+cp target/bench-results.md target/bench.md
 # The portable builds against each other: linux64 and win64 (under Wine) through the C importer.
-{ echo; "$PY" -m smcstudy bench-platforms; } >> results/bench.md
-"$PY" -m smcstudy block bench results/bench.md
-echo "wrote results/bench.md and the bench block of docs/performance.md"
+{ echo; "$PY" -m smcstudy bench-platforms; } >> target/bench.md
+"$PY" -m smcstudy block bench target/bench.md
+echo "wrote the bench block of docs/performance.md (and results/blocks/bench.md)"

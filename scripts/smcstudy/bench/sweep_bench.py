@@ -1,5 +1,7 @@
-"""Benchmark of the gain sweep (not a test): writes results/sweep_bench.md and docs/sweep.md's
-sweep-performance block. All numbers come from this one run on this machine.
+"""Benchmark of the gain sweep (not a test): rewrites docs/sweep.md's sweep-bench block (kept
+in results/blocks/sweep-bench.md). All numbers come from this one run on this machine.
+`--tiny` runs every part at its smallest and prints the block without writing it (the test
+that the generator still runs).
 
 1. One closed loop (8 s at 1 ms), one process, no Dask: the container FMU stepped inside
    C over the whole run (the C-ABI floor of this loop), the sweep's cffi loop, the same
@@ -8,6 +10,7 @@ sweep-performance block. All numbers come from this one run on this machine.
 3. The sweep itself on LocalClusters of 1 and 2 workers: runs per second, parallel
    efficiency, and what a 100x larger sweep takes per core."""
 
+import argparse
 import multiprocessing as mp
 import pathlib
 import re
@@ -30,8 +33,10 @@ LAWS = ["SMC", "FuzzySMC"]
 REPS = 5
 N, H = round(cosim.STOP / cosim.STEP), cosim.STEP
 # Big enough that the set-up (uploading code and FMUs, first loads: about a second) is a
-# small part of the wall time, which includes it.
-SWEEP_ARGS = ["--scale", "0.5", "--mc", "16", "--batch", "4", "--no-report"]
+# small part of the wall time, which includes it; no held-out plants (the fronts' runs only).
+SWEEP_ARGS = ["--budget", "12", "--rounds", "2", "--mc", "16", "--batch", "4", "--heldout", "0", "--no-report"]
+TINY_ARGS = ["--laws", "SMC", "--budget", "2", "--rounds", "1", "--mc", "2", "--batch", "2", "--heldout", "0",
+             "--no-report"]
 
 
 def loop_for(law):
@@ -69,7 +74,7 @@ def ctypes_loop(loop):
     f = start(loop)
     vrs = list(loop.out_vr)
     t0 = time.perf_counter()
-    out = np.empty((N + 1, 6))
+    out = np.empty((N + 1, len(vrs)))
     out[0] = f.getReal(vrs)
     for k in range(N):
         f.doStep(k * H, H)
@@ -91,16 +96,16 @@ def metrics_time(loop):
     return time.perf_counter() - t0
 
 
-def per_run():
+def per_run(laws=LAWS, reps=REPS):
     rows = {}
-    for law in LAWS:
+    for law in laws:
         loop = loop_for(law)
         for name, fn in [("container stepped in C over the whole run", lambda: native(loop)),
-                         ("the sweep's loop: cffi, doStep + getReal of 6 per step", lambda: cffi_loop(loop)),
+                         ("the sweep's loop: cffi, doStep + getReal of the outputs per step", lambda: cffi_loop(loop)),
                          ("the same loop through fmpy's ctypes wrappers", lambda: ctypes_loop(loop)),
                          ("the study's fmpy master (two FMUs, extracted per run)", lambda: master(law)),
                          ("metrics of one run", lambda: metrics_time(loop))]:
-            rows.setdefault(name, {})[law] = statistics.median(fn() for _ in range(REPS))
+            rows.setdefault(name, {})[law] = statistics.median(fn() for _ in range(reps))
     return rows
 
 
@@ -112,23 +117,23 @@ def _scaling_worker(args):
     return statistics.median(fn(loop) for _ in range(reps))
 
 
-def scaling(law="SMC"):
+def scaling(law="SMC", reps=2 * REPS):
     """Time per run of each loop alone, and with two processes running it at once."""
     out = {}
     ctx = mp.get_context("spawn")
     for kind in ("native", "cffi"):
         with ctx.Pool(1) as p:
-            alone = p.map(_scaling_worker, [(law, kind, 2 * REPS)])[0]
+            alone = p.map(_scaling_worker, [(law, kind, reps)])[0]
         with ctx.Pool(2) as p:
-            pair = statistics.mean(p.map(_scaling_worker, [(law, kind, 2 * REPS)] * 2))
+            pair = statistics.mean(p.map(_scaling_worker, [(law, kind, reps)] * 2))
         out[kind] = (alone, pair, alone / pair)
     return out
 
 
-def throughput(workers):
+def throughput(workers, sweep_args=SWEEP_ARGS):
     out = pathlib.Path(tempfile.mkdtemp())
     try:
-        args = sweep.parse(SWEEP_ARGS + ["--workers", str(workers), "--out", str(out)])
+        args = sweep.parse(sweep_args + ["--workers", str(workers), "--out", str(out), "--work", str(out / "work")])
         lines = []
         sweep.run(args, say=lines.append)
         m = re.search(r"(\d+) runs in ([\d.]+) s", "\n".join(lines))
@@ -141,11 +146,13 @@ def report(rows, scale, thr, reps, default_runs):
     (n1, s1), (n2, s2) = thr[1], thr[2]
     r1, r2 = n1 / s1, n2 / s2
     native_t = rows["container stepped in C over the whole run"]
-    lines = ["Measured by `scripts/smcstudy/bench/sweep_bench.py` (one run, this machine).", "",
-             "| one closed loop, 8 s at 1 ms, one process | " + " | ".join(f"{law} [ms]" for law in LAWS) + " |",
-             "|---|" + "---|" * len(LAWS)]
+    laws = list(native_t)
+    lines = ["Measured by `python -m smcstudy bench-sweep` (scripts/smcstudy/bench/sweep_bench.py; one run, this "
+             "machine).", "",
+             "| one closed loop, 8 s at 1 ms, one process | " + " | ".join(f"{law} [ms]" for law in laws) + " |",
+             "|---|" + "---|" * len(laws)]
     for name, v in rows.items():
-        lines.append(f"| {name} | " + " | ".join(f"{1e3 * v[law]:.1f}" for law in LAWS) + " |")
+        lines.append(f"| {name} | " + " | ".join(f"{1e3 * v[law]:.1f}" for law in laws) + " |")
     lines += ["", "| this machine, SMC loop | alone [ms per run] | two processes at once [ms per run, each] | "
               "speed of each of the two, relative |", "|---|---|---|---|"]
     for kind, label in (("native", "C only (the container over the whole run)"), ("cffi", "the sweep's loop")):
@@ -169,19 +176,27 @@ def report(rows, scale, thr, reps, default_runs):
     return lines
 
 
+def parse(argv):
+    p = argparse.ArgumentParser(prog="python -m smcstudy bench-sweep", description=__doc__.split("\n\n")[0])
+    p.add_argument("--tiny", action="store_true", help="every part at its smallest; print, write nothing")
+    return p.parse_args(argv)
+
+
 def main(argv=()):
-    rows = per_run()
-    scale = scaling()
+    args = parse(argv)
+    laws, reps = (LAWS[:1], 1) if args.tiny else (LAWS, REPS)
+    rows = per_run(laws, reps)
+    scale = scaling(reps=1 if args.tiny else 2 * REPS)
     # The host's load on the other vCPU moves these by tens of percent from run to run: each
     # twice, alternating, and the faster of the two is used.
-    reps = [(w, throughput(w)) for _ in range(2) for w in (1, 2)]
-    thr = {w: max((t for v, t in reps if v == w), key=lambda t: t[0] / t[1]) for w in (1, 2)}
+    sweep_args = TINY_ARGS if args.tiny else SWEEP_ARGS
+    reps_thr = [(w, throughput(w, sweep_args)) for _ in range(1 if args.tiny else 2) for w in (1, 2)]
+    thr = {w: max((t for v, t in reps_thr if v == w), key=lambda t: t[0] / t[1]) for w in (1, 2)}
     cfg = sweep.parse([])
     default_runs = len(cfg.laws) * cfg.budget * cfg.mc  # the fronts' budget, at most
-    lines = report(rows, scale, thr, reps, default_runs)
-    text = "\n".join(lines) + "\n"
-    (cosim.ROOT / "results" / "sweep_bench.md").write_text("# Sweep benchmark\n\n" + text)
-    readme.replace_block("sweep-bench", text)
+    text = "\n".join(report(rows, scale, thr, reps_thr, default_runs)) + "\n"
+    if not args.tiny:
+        readme.replace_block("sweep-bench", text)
     print(text)
 
 

@@ -198,7 +198,7 @@ def run(engine, controller, scenario="nominal", stop=STOP, step=STEP, record=Tru
 
 def main(argv):
     import argparse
-    p = argparse.ArgumentParser(description="One closed loop in a co-simulation engine.")
+    p = argparse.ArgumentParser(prog="python -m smcstudy engines", description="One closed loop in a co-simulation engine.")
     p.add_argument("engine", choices=list(SOURCES))
     p.add_argument("controller")
     p.add_argument("scenario", choices=list(SCENARIOS))

@@ -86,8 +86,13 @@ def table():
 
 
 def main(argv):
+    import argparse
+    p = argparse.ArgumentParser(prog="python -m smcstudy capabilities",
+                                description="README's capability table from the packaged FMUs (target/fmu/).")
+    p.add_argument("--print", action="store_true", help="print the table instead of rewriting README's block")
+    args = p.parse_args(argv)
     text = table()
-    if "--print" in argv:
+    if args.print:
         print(text)
     else:
         readme.replace_block("capabilities", text)

@@ -1,7 +1,8 @@
 """Rewrites a generated block of README.md or a page of docs/: the lines between
 `<!-- NAME:begin -->` and `<!-- NAME:end -->`, so that the numbers shown are the ones a run
-produced. Each block's text is also kept in results/blocks/NAME.md, which the tests compare
-with the block (a block edited by hand, or left behind by a generator, fails them).
+produced. Each block ends in the stamp of the FMUs it was made from (`stamp.py`) and is also
+kept in results/blocks/NAME.md (the one copy of each table outside its page), which the tests
+compare with the block and the stamp with the FMUs this checkout builds.
 
     python -m smcstudy block NAME FILE [DOC]    # the block NAME of DOC (default: its page) from FILE
 """
@@ -10,6 +11,8 @@ import pathlib
 import re
 
 from smcstudy import ROOT
+from smcstudy.reports import stamp
+
 README = ROOT / "README.md"
 DOCS = ROOT / "docs"
 BLOCKS = ROOT / "results" / "blocks"
@@ -29,7 +32,7 @@ def replace_block(name, text, path=None):
     begin, end, pat = pattern(name)
     if not pat.search(src):
         raise ValueError(f"{path} has no block {begin} ... {end}")
-    body = text.strip()
+    body = stamp.stamped(text).strip()
     path.write_text(pat.sub(lambda _: f"{begin}\n{body}\n{end}", src))
     BLOCKS.mkdir(parents=True, exist_ok=True)
     (BLOCKS / f"{name}.md").write_text(body + "\n")
@@ -42,9 +45,15 @@ def block(name, path=None):
 
 
 def main(argv):
-    if len(argv) not in (2, 3):
-        raise SystemExit("usage: python -m smcstudy block NAME FILE [DOC]")
-    replace_block(argv[0], pathlib.Path(argv[1]).read_text(), pathlib.Path(argv[2]) if len(argv) > 2 else None)
+    import argparse
+    p = argparse.ArgumentParser(prog="python -m smcstudy block", description="Rewrites generated block NAME from FILE.")
+    p.add_argument("name", choices=sorted(WHERE))
+    p.add_argument("file", type=pathlib.Path)
+    p.add_argument("doc", type=pathlib.Path, nargs="?", help="the page (default: the block's own)")
+    args = p.parse_args(argv)
+    if not args.file.is_file():
+        p.error(f"{args.file} is not a file")
+    replace_block(args.name, args.file.read_text(), args.doc)
 
 
 if __name__ == "__main__":

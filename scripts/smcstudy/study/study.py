@@ -25,6 +25,7 @@ from smcstudy.core import cosim  # noqa: E402
 from smcstudy.engines import engine_study  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
 from smcstudy.engines import orchestrations  # noqa: E402
+from smcstudy.reports import stamp  # noqa: E402
 from smcstudy.study import summary  # noqa: E402
 from smcstudy.sweep import sweep  # noqa: E402
 from smcstudy.sweep import sweep_report  # noqa: E402
@@ -95,21 +96,6 @@ def run_all():
         say(f"  [{i}/{total}] {c:14s} {s:16s} {time.perf_counter() - t0:5.2f} s   rise {m['rise_time_mean']:.3f} s   "
             f"RMS e 2-8 s {m['rms_error_late']:.2e} rad   chattering 2-8 s {m['chattering_rms']:.2e} N.m RMS")
     return runs, table
-
-
-def fmu_digests():
-    """SHA-256 of every model's packaged FMU (FMI 2.0 and 3.0), by path under target/fmu/: the
-    study, the engines and the sweep's containers all run these."""
-    import hashlib
-    models = ["SphericalMotor"] + cosim.CONTROLLERS
-    files = [cosim.FMU_DIR / d / f"{m}.fmu" for d in ("", "3.0") for m in models]
-    return {str(f.relative_to(cosim.FMU_DIR)): hashlib.sha256(f.read_bytes()).hexdigest() for f in files}
-
-
-def write_digests():
-    """results/fmus.json: which FMUs made these results (the staleness test names them)."""
-    import json
-    (RESULTS / "fmus.json").write_text(json.dumps(fmu_digests(), indent=1, sort_keys=True) + "\n")
 
 
 def metrics_row(c, s, pp):
@@ -299,9 +285,9 @@ def check_orchestrations(stop=cosim.STOP):
 
 def main(argv):
     """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
-    sweep_args = list(argv)
-    t0 = time.perf_counter()
-    write_digests()
+    # The sweep's options, checked before anything runs or is written (--help ends here).
+    args = sweep.parse(["--fresh"] + list(argv))
+    t0, started = time.perf_counter(), time.time()
     say("== closed loops (8 s at 1 ms)")
     runs, table = run_all()
     md_table = write_metrics(table)
@@ -322,7 +308,6 @@ def main(argv):
     engine_rows = engine_study.run(runs, say)
     say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/sweep.py)")
     t_sweep = time.perf_counter()
-    args = sweep.parse(["--fresh"] + sweep_args)
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
@@ -331,6 +316,9 @@ def main(argv):
     timings.parent.mkdir(parents=True, exist_ok=True)
     timings.write_text("\n".join(engine_study.timing_lines(engine_rows)) + "\n")
     say(md_table)
+    written = [f for f in RESULTS.rglob("*") if f.is_file() and f.stat().st_mtime >= started - 1
+               and "traces" not in f.relative_to(RESULTS).parts and f.name != "stamp.json"]
+    stamp.write_manifest(RESULTS, written)
     total = time.perf_counter() - t0
     say(f"wrote {RESULTS}/ (metrics, figures, traces, summary.md) in {total:.1f} s")
     # For the main job's time split (scripts/run.sh reads these two lines).
