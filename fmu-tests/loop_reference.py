@@ -11,7 +11,7 @@ import controller_reference as cref
 import plant_reference as pref
 
 PLANT_DEFAULTS = {"Ia": 0.010, "Ic": 0.016, "disturbance_std": 0.0, "disturbance_hold": 0.01,
-                  "disturbance_seed": 2016}
+                  "disturbance_seed": 2016, "disturbance_kind": 0, "disturbance_bandwidth": 2.0}
 
 
 def run(law, plant_params=None, controller_params=None, stop=8.0, step=1e-3, progress=None):
@@ -31,7 +31,8 @@ def run(law, plant_params=None, controller_params=None, stop=8.0, step=1e-3, pro
         taus.append(tau)
         if k < n:
             x = pref.advance(x, t, t + step, tau, pp["Ia"], pp["Ic"], pp["disturbance_std"],
-                             pp["disturbance_hold"], pp["disturbance_seed"])
+                             pp["disturbance_hold"], pp["disturbance_seed"], kind=pp["disturbance_kind"],
+                             bandwidth=pp["disturbance_bandwidth"])
             integral = integral + e * step
         if progress and k % 1000 == 0:
             progress(t)

@@ -1,6 +1,6 @@
 """Regenerates fmu-tests/reference/ from the independent numpy/scipy reference.
 
-    python fmu-tests/make_reference.py
+    python fmu-tests/make_reference.py [SCENARIO ...]    # the loops of these scenarios only
 """
 
 import pathlib
@@ -8,6 +8,7 @@ import pathlib
 import numpy as np
 
 import plant_reference as ref
+from smcstudy.core import cosim
 
 HERE = pathlib.Path(__file__).parent
 
@@ -29,8 +30,9 @@ def plant_scripted():
 
 
 
-# The closed loops of docs/spec.md section 5, from the independent loop reference.
-LOOP_SCENARIOS = {"nominal": {}, "uncertain": {"Ia": 0.013, "Ic": 0.012, "disturbance_std": 0.3}}
+# The closed loops of docs/spec.md section 5, from the independent loop reference: every
+# scenario (its plant parameters are data of the spec, kept in one place).
+LOOP_SCENARIOS = cosim.SCENARIOS
 LOOP_CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
 LOOP_EVERY = 10  # keep every 10th communication point (10 ms)
 
@@ -39,11 +41,13 @@ def loop_file(controller, scenario):
     return HERE / "reference" / f"loop_{controller}_{scenario}.csv"
 
 
-def loops():
+def loops(scenarios=None):
     import loop_reference
 
     for c in LOOP_CONTROLLERS:
         for s, pp in LOOP_SCENARIOS.items():
+            if scenarios and s not in scenarios:
+                continue
             t, q, tau = loop_reference.run(c, pp)
             table = np.column_stack([t, q, tau])[::LOOP_EVERY]
             header = "time,q[1],q[2],q[3],tau[1],tau[2],tau[3]"
@@ -52,5 +56,7 @@ def loops():
 
 
 if __name__ == "__main__":
-    plant_scripted()
-    loops()
+    import sys
+    if len(sys.argv) == 1:
+        plant_scripted()
+    loops(sys.argv[1:])

@@ -39,18 +39,22 @@ def disturbance(std: float, seed: int, k: int) -> np.ndarray:
     return np.array([std * normal(seed, k, i) for i in (1, 2, 3)])
 
 
+def band_parameters(bandwidth: float, seed: int):
+    """Frequencies and phases (3 axes x 8 sines) of the band-limited disturbance."""
+    s = (seed + 0x5DEECE66D1CE4E5B) & MASK64
+    m = [[2 * (8 * i + j) for j in range(8)] for i in range(3)]
+    f = np.array([[bandwidth * (0.1 + 0.9 * uniform(s, k)) for k in row] for row in m])
+    p = np.array([[2 * math.pi * uniform(s, k + 1) for k in row] for row in m])
+    return f, p
+
+
 def band_limited(std: float, bandwidth: float, seed: int, t) -> np.ndarray:
     """The band-limited disturbance at times t (rows) as the spec defines it: per axis 8
     sines, frequencies uniform in [0.1, 1) x bandwidth, phases uniform in [0, 2 pi), from
     splitmix64 seeded with seed + 0x5DEECE66D1CE4E5B, amplitude std sqrt(2/8)."""
-    s = (seed + 0x5DEECE66D1CE4E5B) & MASK64
+    f, p = band_parameters(bandwidth, seed)
     t = np.atleast_1d(np.asarray(t, dtype=float))
-    out = np.zeros((len(t), 3))
-    for i in range(3):
-        for j in range(8):
-            m = 2 * (8 * i + j)
-            f = bandwidth * (0.1 + 0.9 * uniform(s, m))
-            out[:, i] += np.sin(2 * math.pi * f * t + 2 * math.pi * uniform(s, m + 1))
+    out = np.sin(2 * math.pi * f[None] * t[:, None, None] + p[None]).sum(axis=2)
     return std * math.sqrt(2 / 8) * out
 
 
@@ -63,12 +67,15 @@ def matrices(Ia: float, Ic: float, beta: float):
 
 
 def rhs(Ia, Ic, force):
-    def f(_t, x):
+    """The state derivative with `force` (N.m): a constant vector, or a function of time."""
+    at = force if callable(force) else (lambda _t: force)
+
+    def f(t, x):
         q, dq = x[:3], x[3:]
         H, B, C = matrices(Ia, Ic, q[1])
         v1 = np.array([dq[0] * dq[1], dq[0] * dq[2], dq[1] * dq[2]])
         v2 = dq * dq
-        ddq = np.linalg.solve(H, force - B @ v1 - C @ v2)
+        ddq = np.linalg.solve(H, at(t) - B @ v1 - C @ v2)
         return np.concatenate([dq, ddq])
 
     return f
@@ -79,9 +86,19 @@ def kinetic_energy(Ia, Ic, q, dq):
     return 0.5 * Ia * (dq[1] ** 2 + dq[0] ** 2 * s * s) + 0.5 * Ic * (dq[2] + dq[0] * c) ** 2
 
 
-def advance(x, t0, t1, tau, Ia=0.010, Ic=0.016, std=0.0, hold=0.01, seed=2016, rtol=1e-12, atol=1e-13):
+def advance(x, t0, t1, tau, Ia=0.010, Ic=0.016, std=0.0, hold=0.01, seed=2016, rtol=1e-12, atol=1e-13,
+            kind=0, bandwidth=2.0):
     """The state x = (q, dq) at t1 from t0 with the torque tau held, the disturbance
-    switching at the boundaries k T inside the interval."""
+    switching at the boundaries k T inside the interval (kind 0, held) or the band-limited
+    one as a function of time (kind 1)."""
+    x = np.asarray(x, dtype=float)
+    tau = np.asarray(tau, dtype=float)
+    if kind == 1 and std > 0:
+        f, p = band_parameters(bandwidth, seed)
+        amp = std * math.sqrt(2 / 8)
+        force = lambda t: tau + amp * np.sin(2 * math.pi * f * t + p).sum(axis=1)  # noqa: E731
+        sol = solve_ivp(rhs(Ia, Ic, force), (t0, t1), x, method="DOP853", rtol=rtol, atol=atol)
+        return sol.y[:, -1]
     points = [t0]
     if std > 0:
         k = math.floor(t0 / hold + 1e-9)
@@ -89,8 +106,6 @@ def advance(x, t0, t1, tau, Ia=0.010, Ic=0.016, std=0.0, hold=0.01, seed=2016, r
             points.append((k + 1) * hold)
             k += 1
     points.append(t1)
-    x = np.asarray(x, dtype=float)
-    tau = np.asarray(tau, dtype=float)
     for a, b in zip(points[:-1], points[1:]):
         d = disturbance(std, seed, math.floor(a / hold + 1e-9)) if std > 0 else np.zeros(3)
         sol = solve_ivp(rhs(Ia, Ic, tau + d), (a, b), x, method="DOP853", rtol=rtol, atol=atol)

@@ -68,7 +68,7 @@ def study_lines(keys):
     out = []
     for key in keys:
         c, s = key.split("/")
-        _, row = study.metrics_row(c, s, cosim.STUDY_SCENARIOS[s])
+        _, row = study.metrics_row(c, s, cosim.SCENARIOS[s])
         out.append(line_of(row, header))
     return out
 

@@ -76,7 +76,7 @@ def test_the_band_limited_disturbance_has_no_power_above_10_hz(band_limited):
 def loops():
     out = {}
     for s in cosim.CHATTER_SCENARIOS:
-        pp = cosim.STUDY_SCENARIOS[s]
+        pp = cosim.SCENARIOS[s]
         out["SMC", s] = metrics.compute(cosim.closed_loop("SMC", pp), TARGET)
         out["yardstick", s] = metrics.compute(computed_torque.closed_loop(pp, TARGET, LAM), TARGET)
     return out
@@ -105,7 +105,7 @@ def square(n, amplitude, frequency, dt):
 @pytest.fixture(scope="module")
 def smooth_torque():
     """The yardstick's torque in the band-limited scenario, steady-state window."""
-    r = computed_torque.closed_loop(cosim.STUDY_SCENARIOS["uncertain_smooth"], TARGET, LAM)
+    r = computed_torque.closed_loop(cosim.SCENARIOS["uncertain_smooth"], TARGET, LAM)
     late = r["time"] >= metrics.STEP_WINDOW
     return r["tau"][late]
 

@@ -73,11 +73,16 @@ def test_osp_and_ssp_describe_the_same_loop(loop_files, controller):
                  for c in root.iter(f"{{{osp.OSP}}}VariableConnection")}
         assert wires == ssp_wires
         assert float(root.find("o:BaseStepSize", ns).text) == cosim.STEP
-        initial = {v.get("variable"): float(v.find("o:Real", ns).get("value"))
+        # Each value in its variable's own type: Real, or Integer (disturbance_kind).
+        typed = {"Real": float, "Integer": int}
+        initial = {v.get("variable"): typed[v[0].tag.split("}")[1]](v[0].get("value"))
                    for v in root.iter(f"{{{osp.OSP}}}InitialValue")}
-        params = {p.get("name"): float(p[0].get("value"))
+        params = {p.get("name"): typed[p[0].tag.split("}")[1]](p[0].get("value"))
                   for p in ssv[s].iter(f"{{{orchestrations.SSV}}}Parameter")}
-        assert initial == params == cosim.scenario_parameters(s)
+        want = cosim.scenario_parameters(s)
+        assert initial == params == want
+        assert {n: type(v) for n, v in initial.items()} == {n: type(v) for n, v in want.items()}
+        assert type(want["disturbance_kind"]) is int
         assert ssv[s].get("name") == s
     # libcosim applies the first bound set: the nominal one.
     first = next(ssd.iter(f"{{{orchestrations.SSD}}}ParameterBinding")).get("source")

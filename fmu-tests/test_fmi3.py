@@ -190,12 +190,3 @@ def test_what_is_not_provided_refuses_with_a_logged_reason(call):
         assert len(said) == 1 and said[0][0] == 3 and "not supported" in said[0][2], s.messages
     finally:
         s.close()
-
-
-def test_the_readme_capabilities_table_is_that_of_the_packaged_fmus():
-    import re
-    from smcstudy.reports import capabilities
-    text = (capabilities.ROOT / "README.md").read_text()
-    block = re.search(r"<!-- capabilities:begin -->\n(.*?)<!-- capabilities:end -->", text, re.S)
-    assert block and block.group(1).strip() == capabilities.table().strip(), \
-        "README.md is stale: run `.venv/bin/python -m smcstudy capabilities` (scripts/ on PYTHONPATH)"

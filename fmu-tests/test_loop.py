@@ -13,6 +13,8 @@ from smcstudy.engines import orchestrations
 from make_reference import LOOP_EVERY, loop_file
 
 RUNS = [(c, s) for c in cosim.CONTROLLERS for s in cosim.SCENARIOS]
+# The study's one run that does not track (results/metrics.csv: scored "no: not tracked").
+NOT_TRACKED = {("PDParallelSMC", "uncertain_smooth")}
 
 
 @pytest.mark.parametrize("controller,scenario", RUNS)
@@ -27,10 +29,17 @@ def test_master_matches_independent_closed_loop_reference(controller, scenario):
     # flipped sgn(S) would differ by 2 Ka or 2 K). A flip would move q by at most about
     # the chattering band, K h / H ~ 0.1 rad/s in S, i.e. ~1e-2 rad: the tolerance would
     # then have to be that band.
+    # With the band-limited disturbance the FMU samples it at each RK4 substep's midpoint
+    # (docs/spec.md section 2) where the reference integrates it exactly: q then differs by
+    # ~1e-7 rad after 8 s, and FuzzySMC's steepest slope (Kf 1.5 / (1/30) ~ 34 N.m/rad)
+    # turns that into ~4e-6 N.m; the switching laws' signs still all agree.
+    tau_tol = 1e-5 if cosim.SCENARIOS[scenario].get("disturbance_kind") == 1 else 1e-6
     assert np.max(np.abs(q - ref[:, 1:4])) < 1e-6
-    assert np.max(np.abs(tau - ref[:, 4:7])) < 1e-6
-    # The loop does what it should: the step is tracked.
-    assert np.max(np.abs(r["q"][-1] - np.array([1.0, math.pi / 4 + 1.0, 1.0]))) < 0.05
+    assert np.max(np.abs(tau - ref[:, 4:7])) < tau_tol
+    # The loop does what it should: the step is tracked, but where the study finds it is
+    # not (PDParallelSMC's small switching gain, 0.1 N.m, against the band-limited 0.3 N.m).
+    off = np.max(np.abs(r["q"][-1] - np.array([1.0, math.pi / 4 + 1.0, 1.0])))
+    assert (off < 0.05) == ((controller, scenario) not in NOT_TRACKED), off
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +132,7 @@ def independent_metrics(t, q, tau, target):
 
 @pytest.mark.parametrize("controller", ["SMC", "FuzzySMC"])
 def test_metrics_equal_an_independent_computation(controller):
-    r = cosim.closed_loop(controller, cosim.STUDY_SCENARIOS["uncertain_smooth"], stop=4.0)
+    r = cosim.closed_loop(controller, cosim.SCENARIOS["uncertain_smooth"], stop=4.0)
     target = np.array([1.0, math.pi / 4 + 1.0, 1.0])
     got = metrics.compute(r, target)
     want = independent_metrics(list(r["time"]), r["q"].tolist(), r["tau"].tolist(), target)

@@ -14,6 +14,7 @@ import zipfile
 import numpy as np
 import pytest
 from fmpy import read_model_description
+from smcstudy.core import cosim
 
 from conftest import fmu_path
 
@@ -29,7 +30,9 @@ LINUX_SYSTEM = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "libr
                 "ld-linux-x86-64.so.2", "libgcc_s.so.1"}
 # DLLs that ship with Windows (no libgcc, libwinpthread or libstdc++ DLL).
 WINDOWS_SYSTEM = {"kernel32.dll", "advapi32.dll", "msvcrt.dll", "ntdll.dll", "userenv.dll", "ws2_32.dll"}
-SCENARIOS = {"nominal": {}, "uncertain": {"Ia": 0.013, "Ic": 0.012, "disturbance_std": 0.3}}
+# The scenarios whose plant parameters are all Reals (the C importer sets Reals only; the
+# band-limited kind of uncertain_smooth is an Integer), from the one place they are set.
+SCENARIOS = {s: p for s, p in cosim.SCENARIOS.items() if all(isinstance(v, float) for v in p.values())}
 
 
 def fmu_file(name, fmi=2):

@@ -6,6 +6,19 @@
 # "test", also Wine, which runs the win64 build in the tests, and the aarch64 cross gcc and
 # qemu-user-static, which build and run the C importer on the aarch64 build. Argument:
 # build or test.
+# The host Rust toolchain rust-toolchain.toml names: the machine's stable one when that is
+# the same version (linked under the version's name, nothing downloaded), else from rustup.
+host_rust="$(sed -n 's/^channel = "\(.*\)"$/\1/p' "$(dirname "${BASH_SOURCE[0]}")/../rust-toolchain.toml")"
+if ! rustup toolchain list | grep -q "^$host_rust-"; then
+  stable_dir="$(rustup run stable rustc --print sysroot)"
+  if "$stable_dir/bin/rustc" --version | grep -q "^rustc $host_rust "; then
+    echo "== linking the stable toolchain as $host_rust (rust-toolchain.toml)"
+    ln -s "$stable_dir" "$(dirname "$stable_dir")/$host_rust-$("$stable_dir/bin/rustc" -vV | sed -n 's/^host: //p')"
+  else
+    echo "== installing Rust $host_rust (rust-toolchain.toml)"
+    rustup toolchain install "$host_rust" --profile minimal --component clippy,rustfmt
+  fi
+fi
 missing=()
 wanted=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 lld-22 llvm-22)
 [ "${1:-}" = test ] && wanted+=(wine64 gcc-aarch64-linux-gnu qemu-user-static)

@@ -15,16 +15,18 @@ from smcstudy import ROOT
 FMU_DIR = ROOT / "target" / "fmu"
 
 CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
-# docs/spec.md section 5: plant parameters of the two scenarios (the controllers keep their model).
-SCENARIOS = {
-    "nominal": {},
-    "uncertain": {"Ia": 0.013, "Ic": 0.012, "disturbance_std": 0.3},
-}
 # The band-limited disturbance (the plant's disturbance_kind = 1): the torque it needs is
 # smooth, so chattering is compared in the scenarios without the held disturbance.
 BAND_LIMITED = {"disturbance_kind": 1, "disturbance_bandwidth": 2.0}
-# Every scenario of the study: the engines and orchestrations run SCENARIOS (docs/spec.md section 5).
-STUDY_SCENARIOS = {**SCENARIOS, "uncertain_smooth": {**SCENARIOS["uncertain"], **BAND_LIMITED}}
+_UNCERTAIN = {"Ia": 0.013, "Ic": 0.012, "disturbance_std": 0.3}
+# docs/spec.md section 5: the plant parameters of each scenario (the controllers keep their
+# model); the one place they are set: the study, the sweep, the loop references, the SSP,
+# OSP and container orchestrations and the engines all take them from here.
+SCENARIOS = {
+    "nominal": {},
+    "uncertain": _UNCERTAIN,
+    "uncertain_smooth": {**_UNCERTAIN, **BAND_LIMITED},
+}
 # Where chattering is compared; the held disturbance ("uncertain") is for the error.
 CHATTER_SCENARIOS = ("nominal", "uncertain_smooth")
 STOP, STEP = 8.0, 1e-3
@@ -38,9 +40,10 @@ def scenario_parameters(scenario):
     """Every plant parameter any scenario changes, with its value in `scenario` (the plant's
     start value where the scenario keeps it): what a parameter file of the scenario holds."""
     names = sorted({n for values in SCENARIOS.values() for n in values})
-    start = {v.name: float(v.start) for v in read_model_description(str(fmu("SphericalMotor"))).modelVariables
+    kind = {"Integer": int, "Real": float}
+    start = {v.name: kind[v.type](v.start) for v in read_model_description(str(fmu("SphericalMotor"))).modelVariables
              if v.name in names}
-    return {n: SCENARIOS[scenario].get(n, start[n]) for n in names}
+    return {n: type(start[n])(SCENARIOS[scenario].get(n, start[n])) for n in names}
 
 
 def fmu(name, fmi=2):

@@ -59,18 +59,18 @@ def lines(rows):
     eng = [r for r in rows if "vs_master_q" in r]
     out = [f"Every controller x scenario, {cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms, from the files in "
            "`target/fmu/` (`<controller>_loop_osp/<scenario>/OspSystemStructure.xml`, `<controller>_loop.ssp`). "
-           "Differences: max |q| over the run, both scenarios. (Wall times depend on the machine and what else it "
+           "Differences: max |q| over the run, every scenario. (Wall times depend on the machine and what else it "
            "runs: they go to `target/study/engine-timings.md`, not into the results.)", "",
-           "| engine | controller | vs master on the engine's schedule: q [rad], "
-           "torque [N.m] | vs Gauss-Seidel, nominal [mrad] | vs Gauss-Seidel, uncertain [mrad] |",
-           "|---|---|---|---|---|"]
+           "| engine | controller | vs master on the engine's schedule: q [rad], torque [N.m] | "
+           + " | ".join(f"vs Gauss-Seidel, {s} [mrad]" for s in cosim.SCENARIOS) + " |",
+           "|---|---|---|" + "---|" * len(cosim.SCENARIOS)]
     for r in rows:
         cells = [r["engine"], r["controller"]]
         if "vs_master_q" in r:
-            cells += [f"{r['vs_master_q']:.1e}, {r['vs_master_tau']:.1e}", f"{r['vs_gs_nominal'] * 1e3:.2f}",
-                      f"{r['vs_gs_uncertain'] * 1e3:.2f}"]
+            cells += [f"{r['vs_master_q']:.1e}, {r['vs_master_tau']:.1e}"]
+            cells += [f"{r[f'vs_gs_{s}'] * 1e3:.2f}" for s in cosim.SCENARIOS]
         else:
-            cells += ["(the reference)", "0", "0"]
+            cells += ["(the reference)"] + ["0"] * len(cosim.SCENARIOS)
         out.append("| " + " | ".join(cells) + " |")
     worst = max(max(r["vs_master_q"], r["vs_master_tau"]) for r in eng)
     agree = "bit for bit" if worst == 0 else f"to {worst:.1e}"

@@ -62,7 +62,8 @@ def _libcosim_execution(controller, scenario, source, step, log_level):
         plant = ex.slave_index_from_instance_name("plant")
         refs = _references(ex, plant)
         for name, value in ssp_parameters(controller, scenario).items():
-            assert ex.real_initial_value(plant, refs[name], value), name
+            set_initial = ex.integer_initial_value if isinstance(value, int) else ex.real_initial_value
+            assert set_initial(plant, refs[name], value), name
     return ex
 
 

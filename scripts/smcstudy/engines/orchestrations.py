@@ -59,7 +59,8 @@ def _parameter_set(name, values):
     params = ET.SubElement(root, f"{{{SSV}}}Parameters")
     for n, v in values.items():
         p = ET.SubElement(params, f"{{{SSV}}}Parameter", name=n)
-        ET.SubElement(p, f"{{{SSV}}}Real", value=repr(float(v)))
+        # The parameter's own type: an SSV Real for an Integer (disturbance_kind) is refused.
+        ET.SubElement(p, f"{{{SSV}}}{'Integer' if isinstance(v, int) else 'Real'}", value=repr(v))
     return root
 
 
@@ -116,7 +117,7 @@ def ssp_step(controller):
 def ssp_parameters(controller, scenario):
     """The scenario's parameter set as stored in the SSP: {parameter name in the plant: value}."""
     ps = read_ssv(str(ssp_path(controller)), resource=ssv_resource(scenario))
-    return {p.name: float(p.value) for p in ps.parameters}
+    return {p.name: int(p.value) if p.type == "Integer" else float(p.value) for p in ps.parameters}
 
 
 def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):

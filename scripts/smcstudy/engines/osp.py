@@ -40,7 +40,8 @@ def _structure(controller, scenario):
     plant = _el(sims, "Simulator", name="plant", source="../SphericalMotor.fmu", stepSize=repr(STEP))
     values = _el(plant, "InitialValues")
     for name, value in scenario_parameters(scenario).items():
-        _el(_el(values, "InitialValue", variable=name), "Real", value=repr(float(value)))
+        kind = "Integer" if isinstance(value, int) else "Real"
+        _el(_el(values, "InitialValue", variable=name), kind, value=repr(value))
     _el(sims, "Simulator", name="controller", source=f"../{controller}.fmu", stepSize=repr(STEP))
     conns = _el(root, "Connections")
     for a, ca, b, cb in WIRES:

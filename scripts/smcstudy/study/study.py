@@ -36,7 +36,7 @@ TARGET = np.array([summary.start_values("SMC")[f"step_target[{i}]"] for i in (1,
 COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple",
           computed_torque.NAME: "black"}
 LAWS = cosim.CONTROLLERS + [computed_torque.NAME]
-SCENARIOS = cosim.STUDY_SCENARIOS
+SCENARIOS = cosim.SCENARIOS
 AXES = ["alpha", "beta", "gamma"]
 PHI_SWEEP = [0.01, 0.03, 0.1, 0.3, 0.5, 1.0, 3.0, 10.0, 30.0]
 K_SWEEP = [0.1, 0.3, 1.0, 3.0]
