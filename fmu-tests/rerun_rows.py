@@ -18,7 +18,7 @@ sys.path.insert(0, str(HERE.parent / "scripts"))
 
 from smcstudy.core import cosim  # noqa: E402
 from smcstudy.engines import orchestrations  # noqa: E402
-from smcstudy.study import study, summary  # noqa: E402
+from smcstudy.study import study  # noqa: E402
 from smcstudy.sweep import sweep, sweep_worker  # noqa: E402
 
 SWEEP_ROWS = cosim.ROOT / "results" / "sweep" / "runs.csv"
@@ -50,7 +50,7 @@ def sweep_lines(run_ids, workdir):
             with zipfile.ZipFile(orchestrations.build_container(law)) as z:
                 z.extractall(d)
         dirs[law] = d
-    target = [summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)]
+    target = [cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)]
     out = []
     for r in picked:
         run = sweep._typed({k: r[k] for k in sweep.FIELDS[:sweep.FIELDS.index("status")]})

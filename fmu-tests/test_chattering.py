@@ -12,11 +12,10 @@ from smcstudy.study import computed_torque
 from smcstudy.core import cosim
 from smcstudy.core import metrics
 import plant_reference as ref
-from smcstudy.study import summary
 from smcstudy.core.slave import vec
 
-TARGET = np.array([summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
-LAM = summary.start_values("SMC")["lambda[1]"]
+TARGET = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
+LAM = cosim.start_values("SMC")["lambda[1]"]
 STD, BAND, SEED = 0.3, 2.0, 2016
 
 

@@ -22,7 +22,6 @@ from smcstudy.core import gains
 from smcstudy.core import metrics
 from smcstudy.sweep import sweep
 from smcstudy.sweep import sweep_grid
-from smcstudy.study import summary
 
 import rerun_rows
 from conftest import cli, cli_env
@@ -80,7 +79,7 @@ def rows_in(path):
 
 def round0_ids():
     args = sweep.parse(ARGS)
-    plants = sweep_grid.plants(args.mc, args.seed, summary.start_values("SphericalMotor"))
+    plants = sweep_grid.plants(args.mc, args.seed, cosim.start_values("SphericalMotor"))
     return [r["run_id"] for law in args.laws
             for i, p in enumerate(sweep_grid.initial_points(law, sweep.defaults()[law]))
             for r in sweep_grid.runs_of(sweep_grid.SMOOTH, law, p, i, plants)]
@@ -133,7 +132,7 @@ def test_sweep_runs_equal_the_study_master(tmp_path):
                         "--out", str(out), "--work", str(tmp_path / "work"), "--timings", str(tmp_path / "t.csv"),
                         "--no-report", "--workers", "2", "--heldout", "0"])
     rows = sweep.run(args)["rows"]
-    target = np.array([summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
+    target = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
     ok = [r for r in rows if not r["status"].startswith("failed")]  # runs with metrics
     picked = [ok[0], ok[len(ok) // 2], ok[-1]]
     assert len({r["law"] for r in picked}) == 2

@@ -46,6 +46,18 @@ def scenario_parameters(scenario):
     return {n: type(start[n])(SCENARIOS[scenario].get(n, start[n])) for n in names}
 
 
+def start_values(name):
+    """The start value of every variable of FMU `name`, by variable name."""
+    md = read_model_description(str(fmu(name)))
+    out = {}
+    for v in md.modelVariables:
+        if v.start is not None:
+            out[v.name] = {"true": 1.0, "false": 0.0}.get(str(v.start).lower(), None)
+            if out[v.name] is None:
+                out[v.name] = float(v.start)
+    return out
+
+
 def fmu(name, fmi=2):
     """The packaged FMU of model `name` in FMI version `fmi` (2: target/fmu, 3: target/fmu/3.0)."""
     path = (FMU_DIR if fmi == 2 else FMU_DIR / "3.0") / f"{name}.fmu"

@@ -32,7 +32,7 @@ from smcstudy.sweep import sweep_report  # noqa: E402
 
 RESULTS = cosim.ROOT / "results"
 # The step of the study: the controllers' own step reference (start values).
-TARGET = np.array([summary.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
+TARGET = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
 COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple",
           computed_torque.NAME: "black"}
 LAWS = cosim.CONTROLLERS + [computed_torque.NAME]
@@ -55,7 +55,7 @@ def write_trace(path, r):
 
 def closed_loop(c, pp, values=None):
     if c == computed_torque.NAME:
-        return computed_torque.closed_loop(pp, TARGET, summary.start_values("SMC")["lambda[1]"])
+        return computed_torque.closed_loop(pp, TARGET, cosim.start_values("SMC")["lambda[1]"])
     return cosim.closed_loop(c, pp, values)
 
 
@@ -71,7 +71,7 @@ def measured(c, pp, values=None):
     the metrics at 5 digits, status (ok: tracked the step), condition, probe spread, the
     least |sin beta| and the metric's floor (the torque that only cancels the disturbance)."""
     r = closed_loop(c, pp, values)
-    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
+    beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
     probe = closed_loop(c, {**pp, "q0[2]": conditioning.probe_start(beta0)}, values)
     main, again = _facts(r), _facts(probe)
     floor_rms = metrics.resolved(metrics.floor(r["tau_dist"], r["time"][1] - r["time"][0])[0])
@@ -233,7 +233,7 @@ def phi_sweep():
     paper = summary.PAPER_RISE["SaturationSMC"]
     ax[2].axhline(paper, color="k", ls=":", label=f"paper: {paper:g} s")
     ax[2].legend()
-    k = summary.axes(summary.start_values("SaturationSMC"), "K")
+    k = summary.axes(cosim.start_values("SaturationSMC"), "K")
     fig.suptitle(f"SaturationSMC: boundary layer thickness sweep (K = {k} N.m; open markers: not scored)")
     fig.tight_layout()
     fig.savefig(RESULTS / "boundary_layer_sweep.png", dpi=100)

@@ -23,18 +23,6 @@ ON_SURFACE = 0.75
 PAPER_RISE = {"FuzzySMC": 0.47, "PDParallelSMC": 0.55, "SaturationSMC": 3.14}
 
 
-def start_values(name):
-    """The start value of every variable of FMU `name`, by variable name."""
-    md = read_model_description(str(cosim.fmu(name)))
-    out = {}
-    for v in md.modelVariables:
-        if v.start is not None:
-            out[v.name] = {"true": 1.0, "false": 0.0}.get(str(v.start).lower(), None)
-            if out[v.name] is None:
-                out[v.name] = float(v.start)
-    return out
-
-
 def axes(values, name):
     """The three values name[1..3]; one number if they are equal."""
     v = [values[f"{name}[{i}]"] for i in (1, 2, 3)]
@@ -65,8 +53,8 @@ def monotone(values):
 
 
 def header():
-    plant = start_values("SphericalMotor")
-    ctrl = start_values("SMC")
+    plant = cosim.start_values("SphericalMotor")
+    ctrl = cosim.start_values("SMC")
     q0 = [plant[f"q0[{i}]"] for i in (1, 2, 3)]
     target = [ctrl[f"step_target[{i}]"] for i in (1, 2, 3)]
     unc = cosim.SCENARIOS["uncertain"]
@@ -85,7 +73,7 @@ def header():
 
 def rise_claims(runs, table, target, fuzzy_eq):
     C = cosim.CONTROLLERS
-    lam = start_values("SMC")["lambda[1]"]
+    lam = cosim.start_values("SMC")["lambda[1]"]
     rise = {c: pick(table, c, "nominal", "rise_time_mean") for c in C}
     surf = {c: surface_during_rise(runs[c, "nominal"], target) for c in C}
     order = sorted(C, key=lambda c: rise[c])
@@ -105,7 +93,7 @@ def rise_claims(runs, table, target, fuzzy_eq):
                      + ", ".join(f"{c} is on the surface (|S| < {100 * SURFACE_TOL:g}% of |S(0)|) for {100 * surf[c][0]:.0f}% "
                                  f"of its rise, reached by t = {surf[c][1]:.3f} s" for c in on)
                      + f"; their rise times lie within {spread:.3f} s of ln(9)/lambda.")
-    fz = start_values("FuzzySMC")
+    fz = cosim.start_values("FuzzySMC")
     for c in off:
         what = f" (use_equivalent = {fz['use_equivalent']:g})" if c == "FuzzySMC" else ""
         text = (f"  {c} is on the surface for only {100 * surf[c][0]:.0f}% of its rise{what}, so its rise time "
@@ -114,7 +102,7 @@ def rise_claims(runs, table, target, fuzzy_eq):
             text += (f" A run with use_equivalent = 1: on the surface for {100 * fuzzy_eq['surface']:.0f}% of its rise, "
                      f"rise time {fuzzy_eq['rise']:.3f} s.")
         lines.append(text)
-    sat = start_values("SaturationSMC")
+    sat = cosim.start_values("SaturationSMC")
     if rise["SaturationSMC"] < 0.5 * PAPER_RISE["SaturationSMC"]:
         lines.append(f"  The paper's 3.14 s for saturation does not appear with the FMUs' default gains (K = "
                      f"{axes(sat, 'K')} N.m, phi = {axes(sat, 'phi')} rad/s): measured {rise['SaturationSMC']:.3f} s; "

@@ -29,7 +29,6 @@ from smcstudy.core import cosim
 from smcstudy.core import inertia
 from smcstudy.core import metrics
 from smcstudy.engines import orchestrations
-from smcstudy.study import summary
 from smcstudy.sweep import sweep_front
 from smcstudy.sweep import sweep_grid
 
@@ -87,7 +86,7 @@ def parse(argv):
 
 
 def defaults():
-    return {law: summary.start_values(law) for law in cosim.CONTROLLERS}
+    return {law: cosim.start_values(law) for law in cosim.CONTROLLERS}
 
 
 def prepare(out, cfg, fresh):
@@ -253,7 +252,7 @@ class Runner:
     def __init__(self, args, done, say):
         self.args, self.done, self.say = args, done, say
         self.client = self.cluster = None
-        self.target = [summary.start_values(args.laws[0])[f"step_target[{i}]"] for i in (1, 2, 3)]
+        self.target = [cosim.start_values(args.laws[0])[f"step_target[{i}]"] for i in (1, 2, 3)]
         self.ran, self.seconds = 0, 0.0
 
     def rows(self, runs):
@@ -352,7 +351,7 @@ def refine(runner, args, mc_plants, defaults, say):
 def kb_limit(mc_plants):
     """The sampled-data bound on a velocity gain at the start (beta = the plant's start
     value) for the least inertia among the plants: refinement does not extend Kb past it."""
-    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
+    beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
     return min(inertia.gain_bound(p["Ia"], p["Ic"], beta0, cosim.STEP) for p in mc_plants)
 
 
@@ -419,7 +418,7 @@ def run(args, say=print):
     cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds)
     cfg["heldout_plants"] = args.heldout
     done = prepare(args.work, cfg, args.fresh)
-    plant = summary.start_values("SphericalMotor")
+    plant = cosim.start_values("SphericalMotor")
     mc_plants = sweep_grid.plants(args.mc, args.seed, plant)
     say(f"  sweep {cfg['id']}: {len(done)} runs done before; per law {args.budget} gain points x "
         f"{args.mc} plants over {args.rounds} rounds, each run with its conditioning probe")

@@ -262,8 +262,8 @@ def conditioning_lines(rows):
 def mechanism_lines(rows, kb_limit):
     from smcstudy.core import conditioning
     from smcstudy.sweep import sweep_mechanism as mech
-    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
-    target = summary.start_values("SMC")["step_target[2]"]
+    beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
+    target = cosim.start_values("SMC")["step_target[2]"]
     out = ["| law | linear gain | outcome | bound at | runs | predicted and seen | predicted only | seen only | "
            "neither | AUC of h k / (2 lambda_min) |", "|---|---|---|---|---|---|---|---|---|---|"]
     cases = [("PDParallelSMC", "failed", "start", mech.failures(rows, beta0)),
@@ -290,7 +290,7 @@ def scan_lines(rows, defaults):
     if not scan:
         return []
     from smcstudy.sweep import sweep_mechanism as mech
-    beta0 = summary.start_values("SphericalMotor")["q0[2]"]
+    beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
     by = {}
     for r in rows:
         if r["law"] == "PDParallelSMC" and {"Ka": r["Ka"], "Kb": r["Kb"]} in scan:
@@ -454,7 +454,7 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
     out += ["", "### Outcomes and conditioning", ""] + conditioning_lines(rows + ho)
     out += [""] + failure_lines(rows + held + ho)
     out += ["", "### The sampled-data bound", ""] + mechanism_lines(rows, result["kb_limit"])
-    out += [""] + scan_lines(rows, summary.start_values("PDParallelSMC"))
+    out += [""] + scan_lines(rows, cosim.start_values("PDParallelSMC"))
     out += ["", "### The paper's rise times", "",
             "Gain points whose median rise (10-90%, mean of the axes) is within 10% of the paper's:", ""] + rise_lines(pts)
     out += ["", "### Robustness: the held disturbance", "",
