@@ -28,12 +28,21 @@ fn table_2_inside_is_the_universe_cut_at_its_printed_digits() {
         let got = f.infer(e, -0.6, 101);
         // The engine's default, 101 points: within the paper's rounding (half a unit of
         // its last digit) plus 1e-3 of grid error (0.889 and 0.465 print as 0.888, 0.464).
-        assert!((got - paper).abs() < 1.5e-3, "F({e}, -0.6) = {got}, Table 2 {paper}");
+        assert!(
+            (got - paper).abs() < 1.5e-3,
+            "F({e}, -0.6) = {got}, Table 2 {paper}"
+        );
     }
     // The full-triangle reading is far off there: it is not what Table 2 computed.
     let full = pd_like_with(OutputSupport::FullSets);
-    let off = ROW.iter().filter(|(e, paper)| (full.infer(*e, -0.6, FINE) - paper).abs() > 0.05);
-    assert_eq!(off.count(), 5, "only e = 0.04 (no PB or NB clipped there) agrees");
+    let off = ROW
+        .iter()
+        .filter(|(e, paper)| (full.infer(*e, -0.6, FINE) - paper).abs() > 0.05);
+    assert_eq!(
+        off.count(),
+        5,
+        "only e = 0.04 (no PB or NB clipped there) agrees"
+    );
 }
 
 #[test]
@@ -45,8 +54,14 @@ fn the_corner_cells_agree_with_neither_reading() {
     let full = pd_like_with(OutputSupport::FullSets);
     for (e, paper) in [(-0.1, 1.40), (0.0, 1.25)] {
         let (c, w) = (cut.infer(e, -1.0, FINE), full.infer(e, -1.0, FINE));
-        assert!((c - 4.0 / 3.0).abs() < 1e-4 && (w - 1.5).abs() < 1e-9, "{c} {w}");
-        assert!((c - paper).abs() > 0.05 && (w - paper).abs() > 0.05, "F({e}, -1)");
+        assert!(
+            (c - 4.0 / 3.0).abs() < 1e-4 && (w - 1.5).abs() < 1e-9,
+            "{c} {w}"
+        );
+        assert!(
+            (c - paper).abs() > 0.05 && (w - paper).abs() > 0.05,
+            "F({e}, -1)"
+        );
         assert!((cut.infer(e, -1.0, 101) - 1.343).abs() < 1e-3);
     }
 }

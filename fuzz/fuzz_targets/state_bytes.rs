@@ -44,7 +44,7 @@ fuzz_target!(|data: &[u8]| {
         ));
         if r == fmi2OK {
             assert!(!s.is_null());
-            // The interface byte follows the phase (see src/fmi/state.rs).
+            // The interface byte follows the phase (see src/fmi/snapshot.rs).
             let at = 8 + 2 + 2 + info.identifier.len() + 2 + info.guid.len() + 1;
             assert_eq!(bytes.get(at), Some(&(me as u8)), "a state of the other interface type was accepted");
             state_round_trip(c, s);

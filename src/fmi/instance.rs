@@ -4,12 +4,12 @@
 //! from the front's `Rules` (fmi2/phases.rs, fmi3/phases.rs). Safe Rust: a front hands it
 //! slices and strings, and gets back a `Status`.
 
-mod continuous;
+mod model_exchange;
 mod values;
 
-pub use continuous::{EventInfo, Quantity};
+pub use model_exchange::{EventInfo, Quantity};
 
-use super::state::{self, Snapshot};
+use super::snapshot::{self, Snapshot};
 use crate::model::{DynModel, ModelInfo, StepResult, VarInfo, VarType, Vars};
 use std::ops::Range;
 
@@ -670,25 +670,25 @@ impl Instance {
                 ),
             ));
         }
-        let times = state::Times {
+        let times = snapshot::Times {
             time: s.time,
             start: s.start_time,
             stop: s.stop_time,
             event: s.event_time,
         };
-        if let Err(e) = state::validate(self.info, s.model.as_ref(), &times, s.vars.values()) {
+        if let Err(e) = snapshot::validate(self.info, s.model.as_ref(), &times, s.vars.values()) {
             return Err(self.error(
                 func,
                 &format!("this FMU state cannot be serialized, it could not be read back: {e}"),
             ));
         }
-        Ok(state::serialize(self.info, s))
+        Ok(snapshot::serialize(self.info, s))
     }
 
     pub fn deserialize(&mut self, func: &str, bytes: &[u8]) -> Check<Snapshot> {
         self.begin(func, self.rules.any)?;
         let mut model = self.model.fresh();
-        match state::deserialize(self.info, bytes, &mut model)
+        match snapshot::deserialize(self.info, bytes, &mut model)
             .and_then(|s| self.fits(&s).map(|()| s))
         {
             Ok(s) => Ok(s),

@@ -12,4 +12,4 @@ pub mod handles;
 pub mod instance;
 pub mod platform;
 mod shims;
-pub mod state;
+pub mod snapshot;

@@ -6,7 +6,7 @@
 use super::handles::Registry;
 use super::instance::{Instance, Status};
 use super::platform;
-use super::state::Snapshot;
+use super::snapshot::Snapshot;
 use crate::models;
 use libc::{c_char, c_void};
 use std::ffi::CStr;

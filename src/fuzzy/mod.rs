@@ -447,8 +447,16 @@ pub fn pd_like_with(support: OutputSupport) -> Mamdani {
             sets: de_sets,
         },
         Variable {
-            min: if support == OutputSupport::Universe { -1.5 } else { -2.0 },
-            max: if support == OutputSupport::Universe { 1.5 } else { 2.0 },
+            min: if support == OutputSupport::Universe {
+                -1.5
+            } else {
+                -2.0
+            },
+            max: if support == OutputSupport::Universe {
+                1.5
+            } else {
+                2.0
+            },
             sets: out_sets,
         },
         rules,

@@ -2,7 +2,7 @@
 //! substeps no longer than `max_substep`, torque held over the communication step.
 
 use crate::math::Portable;
-mod continuous;
+mod outside_solver;
 mod substep;
 
 pub use substep::{rk4, SubstepError};
@@ -41,7 +41,7 @@ pub struct SphericalMotor {
     q: Vector3<f64>,
     dq: Vector3<f64>,
     /// The disturbance's hold interval as an outside solver's event updates set it
-    /// (continuous time, `continuous.rs`); None: the interval of the current time (steps).
+    /// (continuous time, `outside_solver.rs`); None: the interval of the current time (steps).
     held: Option<u64>,
     /// beta at the last event update (continuous time): the side of the singularity the
     /// motion is on, which the event indicator's sign follows; None before the first.
@@ -289,8 +289,8 @@ impl Model for SphericalMotor {
                 data[i]
             ));
         }
-        self.held = continuous::held_from(data[6])?;
-        self.event_beta = continuous::event_beta_from(data[7], data[8])?;
+        self.held = outside_solver::held_from(data[6])?;
+        self.event_beta = outside_solver::event_beta_from(data[7], data[8])?;
         self.q = Vector3::from_column_slice(&data[..3]);
         self.dq = Vector3::from_column_slice(&data[3..6]);
         Ok(())

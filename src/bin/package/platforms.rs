@@ -55,9 +55,16 @@ impl Platform {
         Some(format!("binaries/{folder}/{id}.{ext}"))
     }
 
-    /// Builds the library for this platform into `target`/cross and returns its path.
+    /// Builds the library for this platform into `target`/cross/by-target/<its target> (a
+    /// target directory of its own: cargo locks one per build, and the builds run at once)
+    /// and returns its path.
     pub fn build(self, target: &Path) -> Res<PathBuf> {
-        let cross = target.join("cross");
+        let triple = match self {
+            Platform::Linux64 => LINUX_TARGET,
+            Platform::Win64 => WINDOWS_TARGET,
+            Platform::Aarch64Linux => ARM_TARGET,
+        };
+        let cross = by_target(target, triple);
         let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
         let (mut cmd, lib) = match self {
             Platform::Linux64 => {
@@ -134,6 +141,47 @@ pub struct Libraries {
     cross: PathBuf,
 }
 
+/// The target directory of the build for `triple`.
+fn by_target(target: &Path, triple: &str) -> PathBuf {
+    target.join("cross").join("by-target").join(triple)
+}
+
+/// One library build of `Libraries::build`.
+#[derive(Clone, Copy)]
+enum Job {
+    Shared(Platform),
+    Archive(macos::Arch),
+}
+
+/// `build` of every job, at most one per core at once, in the jobs' order; the first
+/// error (by job order) if any failed.
+fn run_at_once(jobs: &[Job], build: impl Fn(&Job) -> Res<PathBuf> + Sync) -> Res<Vec<PathBuf>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let next = AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<PathBuf, String>>>> =
+        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..cores.min(jobs.len()) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(job) = jobs.get(i) else { break };
+                let r = build(job).map_err(|e| e.to_string());
+                *results[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(
+            |m| match m.into_inner().unwrap_or_else(|e| e.into_inner()) {
+                Some(r) => r.map_err(Into::into),
+                None => Err("a library build did not run".into()),
+            },
+        )
+        .collect()
+}
+
 /// A library inside an FMU: its path in the archive and its bytes.
 pub type Member = (String, Vec<u8>);
 
@@ -141,14 +189,21 @@ impl Libraries {
     pub fn build(target: &Path) -> Res<Self> {
         let cross = target.join("cross");
         let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+        // The five builds, as many at once as there are cores: each has long stretches
+        // on one core (its last crates and the link), which the others fill.
+        let mut jobs: Vec<Job> = ALL.iter().map(|&p| Job::Shared(p)).collect();
+        jobs.extend([macos::X86_64, macos::ARM64].map(Job::Archive));
+        let built = run_at_once(&jobs, |job| match *job {
+            Job::Shared(p) => p.build(target),
+            Job::Archive(arch) => arch.archive(&by_target(target, arch.target), &manifest),
+        })?;
         let mut shared = Vec::new();
-        for platform in ALL {
-            let lib = platform.build(target)?;
-            shared.push((platform, std::fs::read(&lib)?));
-        }
         let mut archives = Vec::new();
-        for arch in [macos::X86_64, macos::ARM64] {
-            archives.push((arch, arch.archive(&cross, &manifest)?));
+        for (job, lib) in jobs.iter().zip(built) {
+            match *job {
+                Job::Shared(p) => shared.push((p, std::fs::read(&lib)?)),
+                Job::Archive(arch) => archives.push((arch, lib)),
+            }
         }
         let sdk = macos::sdk(&cross)?;
         Ok(Libraries {

@@ -69,8 +69,8 @@ mod cs;
 pub use cs::*;
 mod me;
 pub use me::*;
-mod state;
-pub use state::*;
+mod fmu_state;
+pub use fmu_state::*;
 
 // ---- inquiry ------------------------------------------------------------------------
 

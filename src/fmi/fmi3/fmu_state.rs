@@ -1,5 +1,5 @@
 //! The FMI 3.0 FMU-state functions; the bodies are shared with FMI 2.0 (`shims`), and so
-//! is the byte format (`fmi::state`).
+//! is the byte format (`fmi::snapshot`).
 
 use super::*;
 

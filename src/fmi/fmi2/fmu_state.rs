@@ -1,5 +1,5 @@
 //! The FMI 2.0 FMU-state functions: get, set, free, and (de)serialization. The bodies are
-//! shared with FMI 3.0 (`shims`); the byte format is in `fmi::state`.
+//! shared with FMI 3.0 (`shims`); the byte format is in `fmi::snapshot`.
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
