@@ -313,7 +313,7 @@ fn targets_met(md: &str) -> Vec<String> {
     };
     out.push(String::new());
     out.push(format!(
-        "Cost per step of the closed loop from 1,000 to 16,000 steps: highest / lowest - 1 = {:.1}% (linear in the number of steps).",
+        "Cost per step of the closed loop from 1,000 to 16,000 steps: highest / lowest - 1 = {:.1}%.",
         spread(&per_step)
     ));
     let per_instance: Vec<f64> = [1, 10, 100, 1000]
