@@ -2,7 +2,7 @@
 closed loop of the C importer (fmu-tests/harness/loop.c, which times its loop of FMI calls)
 with the linux64 libraries, and built with mingw with the win64 DLLs under Wine, which runs
 the DLL's code on this processor as it is. Prints a Markdown table; scripts/bench.sh adds it
-to results/bench.md. Each figure is the fastest of REPS runs, the platforms alternating."""
+to the bench block (docs/performance.md). Each figure is the fastest of REPS runs, the platforms alternating."""
 
 import re
 import sys

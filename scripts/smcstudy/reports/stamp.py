@@ -1,7 +1,7 @@
 """What the results were made from. A commit cannot name itself (its hash depends on the
 results it holds), so a result names the FMUs that made it, by one digest: the SHA-256 over
-`results/fmus.json`'s listing (each packaged FMU's own SHA-256), which the FMUs this checkout
-builds give again. Text blocks carry it in a comment line; `results/stamp.json` lists every
+the listing of each packaged FMU's own SHA-256 (`results/stamp.json`'s "fmus"), which the
+FMUs this checkout builds give again. Text blocks carry it in a comment line; `results/stamp.json` lists every
 file the main job wrote with its SHA-256 and that digest, for files that cannot carry a line
 (CSV, PNG)."""
 
