@@ -20,8 +20,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 static MESSAGES: AtomicUsize = AtomicUsize::new(0);
 
-unsafe extern "C" fn count(_: *mut c_void, _: fmi3Status, _: fmi3String, _: fmi3String) {
-    MESSAGES.fetch_add(1, Ordering::Relaxed);
+/// Counts the messages that report a problem (loggingOn also turns on the per-call trace,
+/// whose OK messages say nothing about an error).
+unsafe extern "C" fn count(_: *mut c_void, status: fmi3Status, _: fmi3String, _: fmi3String) {
+    if status != fmi3OK {
+        MESSAGES.fetch_add(1, Ordering::Relaxed);
+    }
 }
 
 fn instantiate(iface: &Interface, token: &std::ffi::CStr, me: bool) -> fmi3Instance {
@@ -32,7 +36,7 @@ fn instantiate(iface: &Interface, token: &std::ffi::CStr, me: bool) -> fmi3Insta
                 token.as_ptr(),
                 null(),
                 0,
-                0,
+                1, // loggingOn: FMI 3.0 logs nothing, errors included, without it
                 null_mut(),
                 Some(count),
             )
@@ -42,7 +46,7 @@ fn instantiate(iface: &Interface, token: &std::ffi::CStr, me: bool) -> fmi3Insta
             token.as_ptr(),
             null(),
             0,
-            0,
+            1, // loggingOn
             0,
             0,
             null(),
