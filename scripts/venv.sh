@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Creates .venv with the Python packages of fmu-tests/requirements.txt, every one at the version
-# of fmu-tests/constraints.txt (once; again when either changes). Sourced by the other scripts.
+# Creates .venv with the Python packages of scripts/requirements.txt, every one at the version
+# of scripts/constraints.txt (once; again when either changes). Sourced by the other scripts.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$root/.venv"
-req="$root/fmu-tests/requirements.txt"
-constraints="$root/fmu-tests/constraints.txt"
+req="$root/scripts/requirements.txt"
+constraints="$root/scripts/constraints.txt"
 stamp="$venv/.requirements"
 if [ ! -x "$venv/bin/python" ] || ! cat "$req" "$constraints" | cmp -s - "$stamp"; then
   echo "== setting up the Python environment in .venv"
