@@ -36,15 +36,22 @@ def tracked_tops():
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
 def test_every_backticked_repository_path_exists(page):
     """A path in backticks that starts at a tracked top-level file or folder (src/..., docs/...,
-    Cargo.toml) names something that exists; placeholders (<Model>, *, {a,b}) and target/
-    (built, not tracked) are left out."""
+    Cargo.toml) names something tracked; placeholders (<Model>, *, {a,b}) and what .gitignore
+    names (target/, results/traces/: written by the jobs, not committed) are left out. Tracked,
+    not merely present: a clean clone has only what is tracked."""
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    tracked = set(files) | {str(pathlib.PurePosixPath(f).parents[i]) for f in files
+                            for i in range(len(pathlib.PurePosixPath(f).parents) - 1)}
     tops, missing = tracked_tops(), []
     for span in re.findall(r"`([^`\n]+)`", page.read_text()):
         for word in span.split():
             path = word.strip(".,;:()'\"")
             if path.split("/")[0] not in tops or re.search(r"[<>*{}$\[\]]", path):
                 continue
-            if ("/" in path or "." in path) and not (ROOT / path).exists():
+            if not ("/" in path or "." in path) or path.rstrip("/") in tracked:
+                continue
+            ignored = subprocess.run(["git", "check-ignore", "-q", path], cwd=ROOT).returncode == 0
+            if not ignored:
                 missing.append(path)
     assert not missing, f"{page.name}: {missing}"
 
