@@ -274,17 +274,24 @@ fn check_model_exchange(file: &str, md: &Fmi) {
     }
 }
 
-/// The event indicators named in `<VendorAnnotations><Tool name="smc-fmu">`: as many as
-/// numberOfEventIndicators, each a continuous Real that is not an input or a parameter.
-fn check_event_indicators(file: &str, md: &Fmi, vars: &[Var]) -> Vec<usize> {
-    let listed: Vec<usize> = md
-        .vendor_annotations
+/// The value references of one list of `<VendorAnnotations><Tool name="smc-fmu"><Interface>`.
+fn annotated(
+    md: &Fmi,
+    list: impl Fn(&super::description::ToolInterface) -> &Vec<super::description::EventIndicator>,
+) -> Vec<usize> {
+    md.vendor_annotations
         .iter()
         .flat_map(|a| &a.tools)
         .filter(|t| t.name == "smc-fmu")
-        .flat_map(|t| &t.interface.event_indicators)
+        .flat_map(|t| list(&t.interface))
         .map(|e| e.value_reference)
-        .collect();
+        .collect()
+}
+
+/// The event indicators named in `<VendorAnnotations><Tool name="smc-fmu">`: as many as
+/// numberOfEventIndicators, each a continuous Real that is not an input or a parameter.
+fn check_event_indicators(file: &str, md: &Fmi, vars: &[Var]) -> Vec<usize> {
+    let listed = annotated(md, |i| &i.event_indicators);
     if listed.len() != md.number_of_event_indicators {
         fail(file, format!("numberOfEventIndicators = {}, but VendorAnnotations/Tool smc-fmu names {} EventIndicator variables", md.number_of_event_indicators, listed.len()));
     }
@@ -663,14 +670,7 @@ pub fn check(file: &str, stem: &str, md: Fmi) -> Checked {
 
 /// The variables `<DependsOnTime>` names: each an output or a state derivative.
 fn check_depends_on_time(file: &str, md: &Fmi, st: &Structure) -> Vec<usize> {
-    let listed: Vec<usize> = md
-        .vendor_annotations
-        .iter()
-        .flat_map(|a| &a.tools)
-        .filter(|t| t.name == "smc-fmu")
-        .flat_map(|t| &t.interface.depends_on_time)
-        .map(|e| e.value_reference)
-        .collect();
+    let listed = annotated(md, |i| &i.depends_on_time);
     for &vr in &listed {
         let output = st.outputs.iter().any(|(o, _)| *o == vr);
         if !(output || st.derivatives.contains(&vr)) {
