@@ -117,36 +117,27 @@ pub fn logging_off_calls_nothing() {
             );
             let r = (a.fmi3EnterContinuousTimeMode)(me);
             (a.fmi3FreeInstance)(me);
-            let cs = (a.fmi3InstantiateCoSimulation)(
-                c"c".as_ptr(),
-                f.token.as_ptr(),
-                null(),
-                0,
-                logging,
-                0,
-                0,
-                null(),
-                0,
-                env,
-                Some(record),
-                None,
-            );
+            // fmi3InstantiateCoSimulation with `token` and this loggingOn.
+            let cs_with = |token: &std::ffi::CStr| {
+                (a.fmi3InstantiateCoSimulation)(
+                    c"c".as_ptr(),
+                    token.as_ptr(),
+                    null(),
+                    0,
+                    logging,
+                    0,
+                    0,
+                    null(),
+                    0,
+                    env,
+                    Some(record),
+                    None,
+                )
+            };
+            let cs = cs_with(&f.token);
             let s = (a.fmi3DoStep)(cs, 0.0, 1e-3, 1, flag(), flag(), flag(), &mut 0.0);
             (a.fmi3FreeInstance)(cs);
-            let bad = (a.fmi3InstantiateCoSimulation)(
-                c"c".as_ptr(),
-                c"{0}".as_ptr(),
-                null(),
-                0,
-                logging,
-                0,
-                0,
-                null(),
-                0,
-                env,
-                Some(record),
-                None,
-            );
+            let bad = cs_with(c"{0}");
             let log = log.borrow();
             let calls = log.iter().any(|m| m.1 == "logCalls");
             let ok = r == fmi3Error && s == fmi3Error && bad.is_null();
