@@ -4,7 +4,7 @@
 //! macOS ship others. With these, a model computes the same bits on every CPU and platform,
 //! so results reproduce byte for byte wherever the FMUs run.
 
-/// `sin_p`, `cos_p`, `sin_cos_p`, `ln_p`: f64's `sin`, `cos`, `sin_cos`, `ln`, portably.
+/// `sin_p`, `cos_p`, `sin_cos_p`, `ln_p`, `exp_p`: f64's `sin`, `cos`, `sin_cos`, `ln`, `exp`, portably.
 pub trait Portable {
     fn sin_p(self) -> Self;
     fn cos_p(self) -> Self;
@@ -12,6 +12,7 @@ pub trait Portable {
     where
         Self: Sized;
     fn ln_p(self) -> Self;
+    fn exp_p(self) -> Self;
 }
 
 impl Portable for f64 {
@@ -31,6 +32,10 @@ impl Portable for f64 {
     fn ln_p(self) -> f64 {
         libm::log(self)
     }
+    #[inline]
+    fn exp_p(self) -> f64 {
+        libm::exp(self)
+    }
 }
 
 #[cfg(test)]
@@ -49,5 +54,6 @@ mod tests {
             x += 0.001_234_567;
         }
         assert!((2.5_f64.ln_p() - 2.5_f64.ln()).abs() <= f64::EPSILON);
+        assert!(((-0.7_f64).exp_p() - (-0.7_f64).exp()).abs() <= f64::EPSILON);
     }
 }

@@ -75,7 +75,7 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(10_000);
     let cb = dl::callbacks_with(count, null_mut());
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         let f = dl::Fmu::load(id);
         let a = &f.api;
         unsafe {
@@ -137,7 +137,7 @@ fn main() {
     }
     model_exchange::check(cycles);
     model_exchange3::check(cycles);
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         fmi3::check(id, cycles);
     }
     println!("{} messages logged", MESSAGES.load(Ordering::Relaxed));

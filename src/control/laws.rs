@@ -1,4 +1,4 @@
-//! The switching functions, the four control laws of docs/spec.md section 3, and the torque limit.
+//! The switching functions, the control laws of docs/spec.md section 3, and the torque limit.
 
 use super::sliding::Sliding;
 use crate::fuzzy::Mamdani;
@@ -38,6 +38,17 @@ pub fn saturation(s: &Sliding, k: &Vector3<f64>, phi: &Vector3<f64>) -> Vector3<
 /// Parallel linear term: tau = tau_eq - Ka sgn(S) - Kb S.
 pub fn pd_parallel(s: &Sliding, ka: &Vector3<f64>, kb: &Vector3<f64>) -> Vector3<f64> {
     s.tau_eq - ka.component_mul(&s.s.map(sgn)) - kb.component_mul(&s.s)
+}
+
+/// Super-twisting (a second-order sliding mode): tau = tau_eq - k1 |S|^(1/2) sgn(S) + v,
+/// with v the integral of -k2 sgn(S) (`super_twisting_rate`).
+pub fn super_twisting(s: &Sliding, k1: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    s.tau_eq - k1.component_mul(&s.s.map(|x| x.abs().sqrt() * sgn(x))) + v
+}
+
+/// dv/dt = -k2 sgn(S) of the super-twisting law.
+pub fn super_twisting_rate(s: &Sliding, k2: &Vector3<f64>) -> Vector3<f64> {
+    -k2.component_mul(&s.s.map(sgn))
 }
 
 /// Gains of the fuzzy law.

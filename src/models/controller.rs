@@ -1,4 +1,4 @@
-//! What the four controllers share: a sampled controller around a control law. It holds
+//! What the controllers share: a sampled controller around a control law. It holds
 //! the reference generator's state and the PID integral, evaluates the law at each
 //! communication point from the inputs there, and holds the torque over the step.
 
@@ -78,6 +78,16 @@ pub trait Law: Clone + Send + 'static {
         false
     }
     fn torque(&self, vars: &Vars, s: &Sliding) -> Vector3<f64>;
+    /// Number of state values the law keeps between samples (super-twisting's v).
+    const STATE: usize = 0;
+    /// Back to the law's start state (initialization).
+    fn reset(&mut self) {}
+    /// Advances the law's state over a step of `h` from the sample `s`, inputs held.
+    fn advance(&mut self, _vars: &Vars, _s: &Sliding, _h: f64) {}
+    /// The law's state, `STATE` numbers.
+    fn save(&self, _out: &mut Vec<f64>) {}
+    /// Restores `STATE` finite numbers written by `save`.
+    fn restore(&mut self, _data: &[f64]) {}
 }
 
 /// Paragraphs of documentation every controller shares.
@@ -182,6 +192,7 @@ impl<L: Law> Model for Controller<L> {
     }
 
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
+        self.law.reset();
         self.integral = Vector3::zeros();
         self.started = false;
         self.update_outputs(vars, time)
@@ -209,11 +220,16 @@ impl<L: Law> Model for Controller<L> {
             self.hold = vars.vec3(L::VRS.q);
             self.started = true;
         }
-        if vars.int(L::VRS.surface) != 2 {
-            return StepResult::Done; // only the PID surface has an integral
+        let pid = vars.int(L::VRS.surface) == 2;
+        if !pid && L::STATE == 0 {
+            return StepResult::Done; // nothing integrates
         }
-        // The sampled error e(t), held over the step.
+        // The sampled e(t) and S(t), held over the step.
         let (_, s) = self.evaluate(vars, time);
+        self.law.advance(vars, &s, h);
+        if !pid {
+            return StepResult::Done;
+        }
         let integral = self.integral + s.e * h;
         if integral.iter().any(|x| !x.is_finite()) {
             return StepResult::Failed(format!(
@@ -228,12 +244,19 @@ impl<L: Law> Model for Controller<L> {
     fn save(&self, out: &mut Vec<f64>) {
         out.extend(self.integral.iter().chain(self.hold.iter()));
         out.push(self.started as u8 as f64);
+        self.law.save(out);
     }
 
     fn restore(&mut self, data: &[f64]) -> Result<(), String> {
-        if data.len() != 7 {
+        if data.len() != 7 + L::STATE {
             return Err(format!(
-                "expected 7 controller state values (integral, hold, started), got {}",
+                "expected {} controller state values (integral, hold, started{}), got {}",
+                7 + L::STATE,
+                if L::STATE > 0 {
+                    ", the law's state"
+                } else {
+                    ""
+                },
                 data.len()
             ));
         }
@@ -249,6 +272,7 @@ impl<L: Law> Model for Controller<L> {
         self.integral = Vector3::from_column_slice(&data[0..3]);
         self.hold = Vector3::from_column_slice(&data[3..6]);
         self.started = data[6] == 1.0;
+        self.law.restore(&data[7..]);
         Ok(())
     }
 }

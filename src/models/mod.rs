@@ -1,12 +1,15 @@
 //! The registry of models this library provides. Adding a model: its XML in
 //! `modelDescription/`, its file here, and one line in `MODELS`.
 
+pub mod actuator;
 pub mod controller;
 pub mod fuzzy_smc;
 pub mod pd_parallel_smc;
 pub mod saturation_smc;
+pub mod sensor;
 pub mod smc;
 pub mod spherical_motor;
+pub mod super_twisting_smc;
 
 use crate::model::{DynModel, Model, ModelInfo};
 
@@ -30,12 +33,15 @@ const fn entry<M: Model>() -> ModelEntry {
 }
 
 /// Every model, in packaging order.
-pub static MODELS: [ModelEntry; 5] = [
+pub static MODELS: [ModelEntry; 8] = [
     entry::<spherical_motor::SphericalMotor>(),
     entry::<smc::Smc>(),
     entry::<saturation_smc::SaturationSmc>(),
     entry::<pd_parallel_smc::PdParallelSmc>(),
     entry::<fuzzy_smc::FuzzySmc>(),
+    entry::<super_twisting_smc::SuperTwistingSmc>(),
+    entry::<actuator::Actuator>(),
+    entry::<sensor::Sensor>(),
 ];
 
 /// The model whose GUID is `guid`.

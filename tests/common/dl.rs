@@ -242,10 +242,22 @@ pub fn callbacks_with(logger: FixedLogger, env: *mut c_void) -> fmi2CallbackFunc
     }
 }
 
-pub const ALL: [&str; 5] = [
-    "SphericalMotor",
-    "SMC",
-    "SaturationSMC",
-    "PDParallelSMC",
-    "FuzzySMC",
-];
+/// Whether model `id` is a controller: it reads the rotor's q and gives a torque.
+pub fn is_controller(id: &str) -> bool {
+    use smc_fmu::model::Causality;
+    let info = (smc_fmu::models::by_identifier(id).unwrap().info)();
+    let has = |name: &str, c: Causality| {
+        info.variables
+            .iter()
+            .any(|v| v.name == name && v.causality == c)
+    };
+    has("q[1]", Causality::Input) && has("tau[1]", Causality::Output)
+}
+
+/// Every model the library provides, in packaging order (the plant first).
+pub static ALL: std::sync::LazyLock<Vec<&'static str>> = std::sync::LazyLock::new(|| {
+    smc_fmu::models::MODELS
+        .iter()
+        .map(|e| (e.info)().identifier)
+        .collect()
+});

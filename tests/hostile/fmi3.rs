@@ -16,7 +16,7 @@ fn one_error(i: &Inst3, status: fmi3Status, want: fmi3Status) -> bool {
 }
 
 pub fn every_function_in_every_state() {
-    for id in ALL {
+    for id in ALL.iter().copied() {
         let f = Fmu3::load(id);
         let d = donor3(&f);
         for phase in PHASES {
@@ -55,7 +55,7 @@ pub fn every_function_in_every_state() {
 type Call<'a> = Box<dyn Fn(fmi3Instance) -> fmi3Status + 'a>;
 
 pub fn null_instance_null_arrays_and_refused_instantiation() {
-    for id in ALL {
+    for id in ALL.iter().copied() {
         let f = Fmu3::load(id);
         let a = &f.api;
         let d = donor3(&f);
@@ -70,7 +70,15 @@ pub fn null_instance_null_arrays_and_refused_instantiation() {
                 }
                 (a.fmi3FreeInstance)(c);
             }
-            let q = vr3(id, if id == "SphericalMotor" { "q" } else { "tau" });
+            // An output array of three of each model.
+            let q = vr3(
+                id,
+                match id {
+                    "SphericalMotor" => "q",
+                    "Sensor" => "q_meas",
+                    _ => "tau",
+                },
+            );
             let (mut b, mut t) = (0u8, 0.0f64);
             let (bp, tp): (*mut u8, *mut f64) = (&mut b, &mut t);
             let cases: Vec<(&str, Call)> = vec![
@@ -277,7 +285,7 @@ fn type_of(v: &interface::Variable) -> &'static str {
 }
 
 pub fn value_references_types_and_array_sizes() {
-    for id in ALL {
+    for id in ALL.iter().copied() {
         let f = Fmu3::load(id);
         let iface = interface::by_identifier(id).unwrap();
         let i = in_phase3(&f, StepComplete).unwrap();
@@ -357,7 +365,7 @@ fn booleans_that_are_not_bytes_0_or_1(f: &Fmu3) {
 }
 
 pub fn bad_values_and_times() {
-    for id in ALL {
+    for id in ALL.iter().copied() {
         let f = Fmu3::load(id);
         let a = &f.api;
         let iface = interface::by_identifier(id).unwrap();
@@ -425,7 +433,7 @@ pub fn bad_values_and_times() {
 }
 
 pub fn stale_handles_are_refused() {
-    for id in ALL {
+    for id in ALL.iter().copied() {
         let f = Fmu3::load(id);
         let d = donor3(&f);
         unsafe {
@@ -484,7 +492,7 @@ fn fmi2_handles_are_not_fmi3_handles(id: &str, f3: &Fmu3) {
 }
 
 pub fn state_bytes_from_both_versions() {
-    for id in ALL {
+    for id in ALL.iter().copied() {
         let f = Fmu3::load(id);
         let d = donor3(&f);
         let good = d.bytes.clone();

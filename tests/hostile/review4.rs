@@ -370,7 +370,7 @@ pub fn time_among_the_dependencies() {
 /// Item 10: the libraries hold no megabytes of zeros (the handle tables are in .bss): each
 /// linux64 library is under 2 MB (it was 6.1 MB, 78% zero bytes).
 pub fn libraries_hold_no_zero_tables() {
-    for id in crate::common::dl::ALL {
+    for id in crate::common::dl::ALL.iter().copied() {
         let f = Fmu::load(id);
         let so = f.dir.join(format!("binaries/linux64/{id}.so"));
         let len = std::fs::metadata(&so).map(|m| m.len()).unwrap_or(u64::MAX);

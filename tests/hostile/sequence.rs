@@ -9,7 +9,7 @@ use std::ffi::c_char;
 use std::ptr::{null, null_mut};
 
 pub fn every_function_in_every_state() {
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         let f = Fmu::load(id);
         let d = donor(&f);
         for phase in PHASES {
@@ -47,7 +47,7 @@ pub fn every_function_in_every_state() {
 pub type Call<'a> = Box<dyn Fn(fmi2Component) -> fmi2Status + 'a>;
 
 pub fn null_instance_and_null_arrays() {
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         let f = Fmu::load(id);
         let a = &f.api;
         let d = donor(&f);
@@ -192,7 +192,7 @@ pub fn null_instance_and_null_arrays() {
 }
 
 pub fn unknown_value_references_and_wrong_types() {
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         let f = Fmu::load(id);
         let a = &f.api;
         let inf = info(id);

@@ -110,7 +110,7 @@ pub fn deserialize_refuses_truncated_flipped_foreign_and_random_buffers() {
 /// with fmi2Error and one message, also after their slot is reused; freeing one again is
 /// an error, not a double free.
 pub fn stale_state_handles_are_refused() {
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         let f = Fmu::load(id);
         let a = &f.api;
         let i = in_phase(&f, StepComplete).unwrap();

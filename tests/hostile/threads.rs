@@ -4,8 +4,9 @@ use crate::common::dl::{self, Fmu};
 use crate::support::*;
 use smc_fmu::fmi::fmi2::*;
 
-/// Every FMU for 0.5 s: the plant alone with the disturbance, and a closed loop per
-/// controller. Returns all outputs at every step, as bits.
+/// The plant for 0.5 s alone with the disturbance, and a closed loop per controller (the
+/// Actuator and Sensor share the same C-ABI layer and hold no global state; they are not
+/// in this workload). Returns all outputs at every step, as bits.
 pub fn workload(fmus: &[Shared]) -> Vec<u64> {
     let mut out = Vec::new();
     let plant = &fmus[0].0;
@@ -19,7 +20,7 @@ pub fn workload(fmus: &[Shared]) -> Vec<u64> {
         .iter()
         .map(|n| pvr(n))
         .collect();
-    for ctrl in &fmus[1..] {
+    for ctrl in fmus[1..].iter().filter(|f| dl::is_controller(&f.0.id)) {
         let c = &ctrl.0;
         let cinfo = info(&c.id);
         let cvr = |n: &str| cinfo.variables.iter().find(|v| v.name == n).unwrap().vr as u32;

@@ -11,7 +11,7 @@ use std::ptr::null_mut;
 /// range or rule, or accepted and then either computed or refused by the step (an
 /// overflowing state is fmi2Error); never a hang, a panic or a non-finite output.
 pub fn nan_inf_and_huge_values() {
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         let f = Fmu::load(id);
         let a = &f.api;
         let inf = info(id);
@@ -131,8 +131,21 @@ fn states_read_back(f: &Fmu, i: &Inst, what: &str) {
 /// Finite, in-range values whose arithmetic overflows: every output read with fmi2OK is
 /// finite, or the read (or the step) is fmi2Error with a message.
 pub fn no_non_finite_result_with_ok() {
-    let controllers = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"];
+    let controllers = [
+        "SMC",
+        "SaturationSMC",
+        "PDParallelSMC",
+        "FuzzySMC",
+        "SuperTwistingSMC",
+    ];
     let mut cases: Vec<(&str, Vec<(&str, f64)>)> = vec![
+        ("Actuator", vec![("tau_cmd[1]", 1e308), ("mu", 1e-3)]),
+        (
+            "Actuator",
+            vec![("tau_cmd[1]", -1e308), ("rate_limit", 1e308)],
+        ),
+        ("Sensor", vec![("q[1]", 1e308), ("counts", 3.0)]),
+        ("Sensor", vec![("q[1]", -1e308), ("noise_q", 1e308)]),
         ("SphericalMotor", vec![("disturbance_std", 1e308)]),
         ("SphericalMotor", vec![("disturbance_std", f64::MAX)]),
         ("SphericalMotor", vec![("dq0[1]", 1e154), ("dq0[3]", 1e154)]),
@@ -169,7 +182,7 @@ pub fn no_non_finite_result_with_ok() {
             let mut set_ok = true;
             for (name, x) in &values {
                 let r = vr(id, name);
-                let s = if *name == "surface" || *name == "reference" {
+                let s = if ["surface", "reference", "counts"].contains(name) {
                     (a.fmi2SetInteger)(i.c, &r, 1, &(*x as i32))
                 } else {
                     (a.fmi2SetReal)(i.c, &r, 1, x)
@@ -224,7 +237,7 @@ pub fn every_call_returns_at_extreme_times_and_steps() {
         f64::MAX,
     ];
     let steps = [1e-3, 1e-9, 1e-300, 5e-324, 1.0, 1e6, 1e300, f64::MAX];
-    for id in dl::ALL {
+    for id in dl::ALL.iter().copied() {
         let f = Arc::new(Shared(Fmu::load(id)));
         let holds: &[(f64, f64)] = if id == "SphericalMotor" {
             &[
