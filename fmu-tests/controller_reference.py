@@ -1,4 +1,4 @@
-"""Independent numpy reference of the four controllers and the Mamdani engine, written
+"""Independent numpy reference of the controllers and the Mamdani engine, written
 from docs/spec.md sections 3 and 4 (not from the Rust code): every rule of the table is evaluated
 on the whole output grid, the way a textbook Mamdani system is defined."""
 
@@ -68,8 +68,9 @@ def sign(x):
     return np.sign(x)  # sign(0) = 0
 
 
-def torque(law, p, q, dq, r, integral):
-    """tau of `law` ('SMC', 'SaturationSMC', 'PDParallelSMC', 'FuzzySMC') and (e, S)."""
+def torque(law, p, q, dq, r, integral, v=None):
+    """tau of `law` ('SMC', 'SaturationSMC', 'PDParallelSMC', 'FuzzySMC', 'SuperTwistingSMC'
+    with its integral term v) and (e, S)."""
     q, dq = np.asarray(q, float), np.asarray(dq, float)
     q_ref, dq_ref, ddq_ref = r
     lam = np.array(p["lambda"])
@@ -86,6 +87,8 @@ def torque(law, p, q, dq, r, integral):
         tau = tau_eq - np.array(p["K"]) * sign(S)
     elif law == "SaturationSMC":
         tau = tau_eq - np.array(p["K"]) * np.clip(S / np.array(p["phi"]), -1, 1)
+    elif law == "SuperTwistingSMC":
+        tau = tau_eq - np.array(p["k1"]) * np.sqrt(np.abs(S)) * sign(S) + v
     elif law == "PDParallelSMC":
         tau = tau_eq - np.array(p["Ka"]) * sign(S) - np.array(p["Kb"]) * S
     else:
@@ -102,4 +105,5 @@ DEFAULTS = {
     "sine_offset": [0.0, math.pi / 4, 0.0], "sine_amplitude": [0.5] * 3, "sine_frequency": 0.5,
     "K": [1.0] * 3, "phi": [0.5] * 3, "Ka": [0.1] * 3, "Kb": [0.2] * 3, "Kf": [0.75] * 3,
     "Ge": 1.0, "Gde": 1.0, "use_equivalent": False, "fuzzy_resolution": 101,
+    "k1": [0.74] * 3, "k2": [16.6] * 3,
 }

@@ -12,8 +12,9 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from conftest import fmu_path
+from smcstudy.core import models
 
-FMUS = ["SphericalMotor", "SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
+FMUS = models.ALL
 FMUTOOL = pathlib.Path(sys.executable).with_name("fmutool")
 
 

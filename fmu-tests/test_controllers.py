@@ -11,12 +11,14 @@ from fmpy.validation import validate_fmu
 
 import controller_reference as ref
 from conftest import fmu_path
+from smcstudy.core import models
 from smcstudy.core.slave import Slave, vec
 
-CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
+CONTROLLERS = models.CONTROLLERS
 LAW_PARAMS = {"SMC": ["K"], "SaturationSMC": ["K", "phi"], "PDParallelSMC": ["Ka", "Kb"],
-              "FuzzySMC": ["Ka", "Kf", "Ge", "Gde", "use_equivalent", "fuzzy_resolution"]}
-ARRAYS = {"lambda", "tau_max", "step_target", "sine_offset", "sine_amplitude", "K", "phi", "Ka", "Kb", "Kf"}
+              "FuzzySMC": ["Ka", "Kf", "Ge", "Gde", "use_equivalent", "fuzzy_resolution"],
+              "SuperTwistingSMC": ["k1", "k2"]}
+ARRAYS = {"lambda", "tau_max", "step_target", "sine_offset", "sine_amplitude", "K", "phi", "Ka", "Kb", "Kf", "k1", "k2"}
 
 
 def fmu_values(params, law):
@@ -44,7 +46,8 @@ def cases(law):
              dict(ref.DEFAULTS, **{"lambda": [2.0, 7.5, 3.0], "K": [0.4, 1.3, 2.0], "phi": [0.05, 0.3, 2.0],
                                    "Ka": [0.0, 0.3, 0.05], "Kb": [0.5, 0.1, 1.0], "Kf": [1.5, 0.2, 0.9],
                                    "Ge": 0.7, "Gde": 1.8, "use_equivalent": True, "fuzzy_resolution": 301,
-                                   "Ia_hat": 0.013, "Ic_hat": 0.012, "tau_max": [0.8, 0.0, 0.3]})]
+                                   "Ia_hat": 0.013, "Ic_hat": 0.012, "tau_max": [0.8, 0.0, 0.3],
+                                   "k1": [0.2, 1.1, 0.5], "k2": [30.0, 4.0, 0.0]})]
     for p, surface, mode in itertools.product(gains, (1, 2), (0, 1, 2)):
         p = dict(p, surface=surface, reference=mode, step_time=0.004 if mode == 1 else 0.0)
         # Two communication points: t = 0 and t = h, with new measurements at each.
@@ -62,17 +65,18 @@ def test_torque_grid_matches_numpy_laws(law):
         s = Slave(fmu_path(law))
         try:
             s.start(fmu_values(p, law))
-            integral = np.zeros(3)
+            integral, v = np.zeros(3), np.zeros(3)
             for k, t in enumerate([0.0, h]):
                 inputs = dict(zip(vec("q") + vec("dq") + vec("q_ref_in") + vec("dq_ref_in") + vec("ddq_ref_in"),
                                   list(q[k]) + list(dq[k]) + list(ext[k].ravel())))
                 s.set(inputs)
                 got = np.array(s.get(vec("tau") + vec("e") + vec("S") + vec("q_ref")))
                 r = ref.reference(p["reference"], t, p, q[0], ext[k])
-                tau, e, S = ref.torque(law, p, q[k], dq[k], r, integral)
+                tau, e, S = ref.torque(law, p, q[k], dq[k], r, integral, v)
                 want = np.concatenate([tau, e, S, r[0]])
                 assert np.allclose(got, want, rtol=1e-12, atol=1e-14), (law, p["surface"], p["reference"], t, got - want)
                 integral = integral + e * h
+                v = v - np.array(p["k2"]) * np.sign(S) * h  # super-twisting's forward Euler
                 s.fmu.doStep(t, h)
                 n += 1
         finally:
@@ -122,7 +126,7 @@ def test_bad_parameters_are_errors_with_messages(law):
         s.close()
 
 
-@pytest.mark.parametrize("name", ["SphericalMotor"] + CONTROLLERS)
+@pytest.mark.parametrize("name", models.ALL)
 def test_fmpy_simulate_default_experiment_logs_nothing(name):
     from fmpy import read_model_description, simulate_fmu
     messages = []
@@ -130,3 +134,39 @@ def test_fmpy_simulate_default_experiment_logs_nothing(name):
     result = simulate_fmu(str(fmu_path(name)), logger=lambda *a: messages.append(a))
     assert result["time"][-1] == pytest.approx(float(md.defaultExperiment.stopTime))
     assert messages == []
+
+
+def test_super_twisting_integral_over_many_steps_and_through_the_fmu_state():
+    """v = -k2 sum sgn(S_k) h against the numpy law over 300 random samples, and the FMU state
+    carries v: a state saved at step 100 and restored at step 200 replays steps 100..200."""
+    law, h = "SuperTwistingSMC", 1e-3
+    p = dict(ref.DEFAULTS, reference=0, k1=[0.5, 0.9, 0.2], k2=[20.0, 5.0, 40.0])
+    rng = np.random.default_rng(30)
+    q = rng.uniform([-0.5, 0.4, -0.5], [1.5, 2.0, 1.5], size=(300, 3))
+    dq = rng.uniform(-2.0, 2.0, size=(300, 3))
+    names = vec("q") + vec("dq")
+    s = Slave(fmu_path(law))
+    try:
+        s.start(fmu_values(p, law))
+        v, got, want, saved = np.zeros(3), [], [], None
+        zero = [np.zeros(3)] * 3
+        for k in range(300):
+            if k == 100:
+                saved = s.fmu.getFMUstate()
+            s.set(dict(zip(names, list(q[k]) + list(dq[k]))))
+            got.append(s.get(vec("tau")))
+            tau, _, S = ref.torque(law, p, q[k], dq[k], zero, np.zeros(3), v)
+            want.append(tau)
+            v = v - np.array(p["k2"]) * np.sign(S) * h
+            s.fmu.doStep(k * h, h)
+        assert np.allclose(got, want, rtol=1e-12, atol=1e-12)
+        s.fmu.setFMUstate(saved)
+        again = []
+        for k in range(100, 200):
+            s.set(dict(zip(names, list(q[k]) + list(dq[k]))))
+            again.append(s.get(vec("tau")))
+            s.fmu.doStep(k * h, h)
+        assert np.array_equal(np.array(again), np.array(got[100:200]))
+        s.fmu.freeFMUstate(saved)
+    finally:
+        s.close()

@@ -13,12 +13,12 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from smcstudy.core import cosim
+from smcstudy.core import cosim, models
 from conftest import fmu_path
 from smcstudy.core.slave import Slave3
 from test_checkers import fmutool_check
 
-FMUS = ["SphericalMotor"] + cosim.CONTROLLERS
+FMUS = models.ALL
 
 
 def fmu3(name):

@@ -14,7 +14,7 @@ import zipfile
 import numpy as np
 import pytest
 from fmpy import read_model_description
-from smcstudy.core import cosim
+from smcstudy.core import cosim, models
 
 from conftest import fmu_path
 
@@ -22,8 +22,8 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 WORK = ROOT / "target" / "platforms"
 HARNESS = ROOT / "fmu-tests" / "harness" / "loop.c"
 GLIBC_MAX = (2, 17)
-CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
-FMUS = ["SphericalMotor"] + CONTROLLERS
+CONTROLLERS = models.CONTROLLERS
+FMUS = models.ALL
 # glibc's own libraries (libpthread and libdl are separate files before glibc 2.34) and
 # libgcc_s: present on every glibc system.
 LINUX_SYSTEM = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "librt.so.1",

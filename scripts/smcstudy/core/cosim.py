@@ -9,12 +9,13 @@ import pathlib
 import numpy as np
 from fmpy import read_model_description
 
+from smcstudy.core import models
 from smcstudy.core.slave import Slave, Slave3, vec
 
 from smcstudy import ROOT
 FMU_DIR = ROOT / "target" / "fmu"
 
-CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
+CONTROLLERS = models.CONTROLLERS
 # The band-limited disturbance (the plant's disturbance_kind = 1): the torque it needs is
 # smooth, so chattering is compared in the scenarios without the held disturbance.
 BAND_LIMITED = {"disturbance_kind": 1, "disturbance_bandwidth": 2.0}
@@ -92,8 +93,16 @@ def communication_points(n, step, clock="uniform"):
     raise ValueError(f"unknown clock {clock!r}: one of {CLOCKS}")
 
 
+# The Actuator and Sensor FMUs with every parasitic effect off: the loop through them must
+# equal the loop without them (docs/spec.md section 6).
+IDEAL_PARASITICS = {"Actuator": {"mu": 0.0, "delay": 0.0, "rate_limit": 0.0, "tau_limit": 0.0},
+                    "Sensor": {"counts": 0, "noise_q": 0.0, "noise_dq": 0.0, "delay": 0, "velocity": 0}}
+# Their connections: the FMU, its inputs and its outputs.
+PARASITIC_PORTS = {"Actuator": (vec("tau_cmd"), TAU), "Sensor": (Q + DQ, vec("q_meas") + vec("dq_meas"))}
+
+
 def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP, step=STEP,
-                scheme="gauss-seidel", clock="uniform", fmi=2):
+                scheme="gauss-seidel", clock="uniform", fmi=2, parasitics=None):
     """Runs the loop and returns the trace at every communication point t_k, k = 0..n: time, q, dq, tau_dist (plant), tau, S, q_ref (controller), and tau_in: the
     torque set on the plant for the step from t_k (row n: the one a further step would use).
 
@@ -106,25 +115,52 @@ def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP
       initialization (controller inputs <- plant outputs, then plant torque <- the
       controller's torque on them), so the first step uses the Gauss-Seidel values.
     `clock` is the engine's time arithmetic (communication_points); `fmi` the FMI version of
-    the FMUs (2 or 3: the same models through fmpy's FMU2Slave or FMU3Slave API)."""
+    the FMUs (2 or 3: the same models through fmpy's FMU2Slave or FMU3Slave API).
+    `parasitics`: {"Actuator": params, "Sensor": params} (either or both) puts those FMUs in
+    the loop, Gauss-Seidel only: controller -> Actuator -> plant -> Sensor -> controller; then
+    tau is the command and tau_in the applied torque."""
     if scheme not in SCHEMES:
         raise ValueError(f"unknown scheme {scheme!r}: one of {SCHEMES}")
+    parasitics = parasitics or {}
+    if set(parasitics) - set(PARASITIC_PORTS) or (parasitics and scheme != "gauss-seidel"):
+        raise ValueError(f"parasitics: some of {sorted(PARASITIC_PORTS)}, with the gauss-seidel scheme")
     n = round(stop / step)
     kind = Slave if fmi == 2 else Slave3
-    plant = kind(fmu("SphericalMotor", fmi), name="plant").start(plant_params or {})
-    ctrl = kind(fmu(controller, fmi), name="controller").start(controller_params or {})
+    slaves = []
     try:
-        rows = _run(plant, ctrl, communication_points(n, step, clock), scheme)
+        plant = kind(fmu("SphericalMotor", fmi), name="plant").start(plant_params or {})
+        slaves.append(plant)
+        ctrl = kind(fmu(controller, fmi), name="controller").start(controller_params or {})
+        slaves.append(ctrl)
+        chain = {}
+        for name, params in parasitics.items():
+            slaves.append(kind(fmu(name, fmi), name=name.lower()).start(params))
+            chain[name] = _through(slaves[-1], *PARASITIC_PORTS[name])
+        rows = _run(plant, ctrl, communication_points(n, step, clock), scheme, chain)
     finally:
-        plant.close()
-        ctrl.close()
+        for s in slaves:
+            s.close()
     return {
         "time": rows[:, 0], "q": rows[:, 1:4], "dq": rows[:, 4:7], "tau_dist": rows[:, 7:10],
         "tau": rows[:, 10:13], "S": rows[:, 13:16], "q_ref": rows[:, 16:19], "tau_in": rows[:, 19:22],
     }
 
 
-def _run(plant, ctrl, points, scheme):
+def _through(slave, inputs, outputs):
+    """A component between two others: sets its inputs, returns its outputs; and its step."""
+    si, so = slave.vrs(inputs), slave.vrs(outputs)
+
+    def through(x):
+        slave.set_real(si, x)
+        return list(slave.get_real(so))
+    return through, slave.fmu.doStep
+
+
+def _run(plant, ctrl, points, scheme, chain=None):
+    chain = chain or {}
+    actuate = chain.get("Actuator", (lambda x: x, None))[0]
+    sense = chain.get("Sensor", (lambda x: x, None))[0]
+    extra_steps = [step for _, step in chain.values()]
     times, steps = points
     n = len(steps)
     p_out, c_out = plant.vrs(PLANT_OUT), ctrl.vrs(CTRL_OUT)
@@ -142,10 +178,10 @@ def _run(plant, ctrl, points, scheme):
         t = times[k]
         y = get_p(p_out)
         if gauss_seidel:
-            set_c(c_in, y[:6])
+            set_c(c_in, sense(list(y[:6])))
         u = get_c(c_out)
         if gauss_seidel:
-            tau = u[:3]
+            tau = actuate(list(u[:3]))
         rows[k, 0], rows[k, 1:10], rows[k, 10:19], rows[k, 19:] = t, y, u, tau
         if k == n:
             break
@@ -154,6 +190,8 @@ def _run(plant, ctrl, points, scheme):
         if not gauss_seidel:
             set_c(c_in, meas)
         ctrl.fmu.doStep(t, steps[k])
+        for do_step in extra_steps:
+            do_step(t, steps[k])
         if not gauss_seidel:
             # Both read after the steps, before any new input is set.
             meas = list(get_p(p_out))[:6]

@@ -9,11 +9,12 @@ import sys
 import xml.etree.ElementTree as ET
 import zipfile
 
+from smcstudy.core import models
 from smcstudy.reports import readme
 
 from smcstudy import ROOT
 FMU_DIR = ROOT / "target" / "fmu"
-MODELS = ["SphericalMotor", "SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
+MODELS = models.ALL
 # The Co-Simulation flags of each version, in the order the table shows them.
 FLAGS = {
     "2.0": ["canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate", "canSerializeFMUstate",

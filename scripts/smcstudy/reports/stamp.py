@@ -10,9 +10,9 @@ import json
 import re
 
 from smcstudy import ROOT
-from smcstudy.core import cosim
+from smcstudy.core import cosim, models
 
-MODELS = ["SphericalMotor"] + cosim.CONTROLLERS
+MODELS = models.ALL
 MARK = re.compile(r"<!-- made from the FMUs of digest ([0-9a-f]{16}) -->")
 
 
