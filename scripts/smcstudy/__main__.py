@@ -8,6 +8,8 @@
     block          rewrite a generated block of README.md or docs/ from a file
     bench-sweep    the sweep benchmark (docs/sweep.md)
     bench-platforms  the closed loop in the C importer, linux64 and win64 under Wine
+    prediction     the describing-function prediction of chattering against the loop
+    parasitic      every law with the Actuator and Sensor FMUs in the loop, against the ideal loop
 
 Each command has its own --help."""
 
@@ -21,6 +23,8 @@ COMMANDS = {
     "block": ("smcstudy.reports.readme", "main"),
     "bench-sweep": ("smcstudy.bench.sweep_bench", "main"),
     "bench-platforms": ("smcstudy.bench.platform_bench", "main"),
+    "prediction": ("smcstudy.chatter.prediction", "main"),
+    "parasitic": ("smcstudy.chatter.parasitic", "main"),
 }
 
 
