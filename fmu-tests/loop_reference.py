@@ -20,12 +20,13 @@ def run(law, plant_params=None, controller_params=None, stop=8.0, step=1e-3, pro
     n = round(stop / step)
     x = np.array([0.0, math.pi / 4, 0.0, 0.0, 0.0, 0.0])
     integral = np.zeros(3)
+    v = np.zeros(3)  # super-twisting's integral term, advanced at each sample (forward Euler)
     q_first = x[:3].copy()
     times, qs, taus = [], [], []
     for k in range(n + 1):
         t = k * step
         r = cref.reference(cp["reference"], t, cp, q_first, None)
-        tau, e, _S = cref.torque(law, cp, x[:3], x[3:], r, integral)
+        tau, e, S = cref.torque(law, cp, x[:3], x[3:], r, integral, v)
         times.append(t)
         qs.append(x[:3].copy())
         taus.append(tau)
@@ -34,6 +35,7 @@ def run(law, plant_params=None, controller_params=None, stop=8.0, step=1e-3, pro
                              pp["disturbance_hold"], pp["disturbance_seed"], kind=pp["disturbance_kind"],
                              bandwidth=pp["disturbance_bandwidth"])
             integral = integral + e * step
+            v = v - np.array(cp["k2"]) * cref.sign(S) * step
         if progress and k % 1000 == 0:
             progress(t)
     return np.array(times), np.array(qs), np.array(taus)

@@ -1,6 +1,6 @@
 """Regenerates fmu-tests/reference/ from the independent numpy/scipy reference.
 
-    python fmu-tests/make_reference.py [SCENARIO ...]    # the loops of these scenarios only
+    python fmu-tests/make_reference.py [SCENARIO or CONTROLLER ...]    # only the loops named
 """
 
 import pathlib
@@ -33,7 +33,7 @@ def plant_scripted():
 # The closed loops of docs/spec.md section 5, from the independent loop reference: every
 # scenario (its plant parameters are data of the spec, kept in one place).
 LOOP_SCENARIOS = cosim.SCENARIOS
-LOOP_CONTROLLERS = ["SMC", "SaturationSMC", "PDParallelSMC", "FuzzySMC"]
+LOOP_CONTROLLERS = cosim.CONTROLLERS
 LOOP_EVERY = 10  # keep every 10th communication point (10 ms)
 
 
@@ -41,12 +41,16 @@ def loop_file(controller, scenario):
     return HERE / "reference" / f"loop_{controller}_{scenario}.csv"
 
 
-def loops(scenarios=None):
+def loops(names=None):
+    """The loop references; `names`: only the scenarios and controllers named (all of a kind
+    when none of it is named)."""
     import loop_reference
 
+    names = set(names or ())
+    only = lambda kind, x: x in names or not names & set(kind)
     for c in LOOP_CONTROLLERS:
         for s, pp in LOOP_SCENARIOS.items():
-            if scenarios and s not in scenarios:
+            if not (only(LOOP_CONTROLLERS, c) and only(LOOP_SCENARIOS, s)):
                 continue
             t, q, tau = loop_reference.run(c, pp)
             table = np.column_stack([t, q, tau])[::LOOP_EVERY]

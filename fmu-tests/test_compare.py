@@ -22,7 +22,7 @@ def rows_of(law, points):
             f = 0.9 + 0.2 * m / (PLANTS - 1)
             out.append({"law": law, "point": i, "mc": m, "plant": m, "default": i == 0, "K": k, "Ka": k,
                         "status": "ok", "condition": "well-conditioned", "rms_error_late": e * f,
-                        "chattering_rms": c / f, "max_tau_dist": 0.5, "floor_rms": 1e-6})
+                        "chattering_rms": c / f, "max_tau_dist": 0.5, "max_dtau_dist": 5.0, "floor_rms": 1e-6})
     return out
 
 
@@ -46,6 +46,22 @@ def test_points_are_interpolated_along_the_front_at_equal_error():
     br = sc.bracket(fronts["SMC"], 2e-3)
     assert br[:2] == (0, 1) and np.isclose(br[2], 0.5)
     assert np.allclose(sc.virtual(sel["SMC"], br, "chat"), np.sqrt(1.0 * 0.25) / (0.9 + 0.2 * np.arange(PLANTS) / 7))
+
+
+def test_the_design_condition_is_each_laws_own():
+    """A switching gain against max |tau_dist| (0.5 N.m); super-twisting's k2 against
+    max |d tau_dist / dt| (5 N.m/s), whatever its k1."""
+    smc = sc.Table(rows_of("SMC", [(0.4, 1e-3, 1.0), (0.6, 2e-3, 0.5)]))
+    assert list(sc.meets(smc, "SMC")) == [False, True]
+    st = [dict(r, k1=0.1, k2=r["K"] * 10) for r in rows_of("SuperTwistingSMC", [(0.4, 1e-3, 1.0), (0.6, 2e-3, 0.5)])]
+    assert list(sc.meets(sc.Table(st), "SuperTwistingSMC")) == [False, True]
+
+
+def test_max_rate_is_the_largest_difference_quotient():
+    from smcstudy.sweep.sweep_worker import max_rate
+    t = np.arange(1001) * 1e-3
+    x = np.column_stack([0.1 * np.sin(2 * np.pi * t), 0.5 * t, -3 * t])
+    assert np.isclose(max_rate(x, 1e-3), 3.0) and max_rate(x[:1], 1e-3) == 0.0
 
 
 def test_fronts_that_share_no_error_are_not_compared():

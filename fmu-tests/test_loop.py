@@ -34,6 +34,11 @@ def test_master_matches_independent_closed_loop_reference(controller, scenario):
     # ~1e-7 rad after 8 s, and FuzzySMC's steepest slope (Kf 1.5 / (1/30) ~ 34 N.m/rad)
     # turns that into ~4e-6 N.m; the switching laws' signs still all agree.
     tau_tol = 1e-5 if cosim.SCENARIOS[scenario].get("disturbance_kind") == 1 else 1e-6
+    if controller == "SuperTwistingSMC":
+        # k1 |S|^(1/2) has an infinite slope at S = 0: |sqrt(a) - sqrt(b)| <= sqrt(|a - b|),
+        # so an S that differs by 1e-7 rad/s (q within 1e-7 rad, lambda = 5) moves the
+        # torque by up to k1 3.2e-4 N.m where S crosses zero.
+        tau_tol = max(tau_tol, cosim.start_values(controller)["k1[1]"] * math.sqrt(1e-7))
     assert np.max(np.abs(q - ref[:, 1:4])) < 1e-6
     assert np.max(np.abs(tau - ref[:, 4:7])) < tau_tol
     # The loop does what it should: the step is tracked, but where the study finds it is

@@ -1,7 +1,7 @@
 """The controller gains the sweep varies, and the FMU variables each one sets (shared by
 the client and the workers, so it imports nothing)."""
 
-GAINS = ["K", "phi", "Ka", "Kb", "Kf", "Ge"]
+GAINS = ["K", "phi", "Ka", "Kb", "Kf", "Ge", "k1", "k2"]
 SCALAR = {"Ge"}  # one value for all axes; the others are set on each axis [1..3]
 
 

@@ -19,9 +19,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from smcstudy.chatter import parasitic  # noqa: E402
+from smcstudy.chatter import prediction  # noqa: E402
 from smcstudy.study import computed_torque  # noqa: E402
 from smcstudy.core import conditioning  # noqa: E402
 from smcstudy.core import cosim  # noqa: E402
+from smcstudy.core import models  # noqa: E402
 from smcstudy.engines import engine_study  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
 from smcstudy.engines import orchestrations  # noqa: E402
@@ -33,8 +36,7 @@ from smcstudy.sweep import sweep_report  # noqa: E402
 RESULTS = cosim.ROOT / "results"
 # The step of the study: the controllers' own step reference (start values).
 TARGET = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
-COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple",
-          computed_torque.NAME: "black"}
+COLORS = {**models.COLORS, computed_torque.NAME: "black"}
 LAWS = cosim.CONTROLLERS + [computed_torque.NAME]
 SCENARIOS = cosim.SCENARIOS
 AXES = ["alpha", "beta", "gamma"]
@@ -283,6 +285,19 @@ def check_orchestrations(stop=cosim.STOP):
     return out
 
 
+def chatter_summary(predicted, parasitic_lines):
+    """The summary's lines of the two chattering steps: the prediction's score and the
+    parasitic table's orders (their full tables: results/prediction.md, parasitic.md)."""
+    within = next(line for line in predicted if line.startswith("Within"))
+    return ([f"- The describing-function prediction of the chattering cycle against the loop with a second-order "
+             f"actuator (`prediction.md`, method in docs/chattering.md): {within[0].lower()}{within[1:]}",
+             "- Every law at its default gains with the drive's parasitic dynamics (`parasitic.md`):", ""]
+            + parasitic.ranking_lines(parasitic_lines)
+            + ["", "Not answered yet: which law attenuates chattering best at equal error with the drive. The gain "
+               "sweep below runs the ideal loop only; with parasitic dynamics the laws are at their default gains, "
+               "whose errors differ."])
+
+
 def main(argv):
     """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
     # The sweep's options, checked before anything runs or is written (--help ends here).
@@ -306,12 +321,16 @@ def main(argv):
     orch = check_orchestrations()
     say("== co-simulation engines: libcosim (OSP, SSP) and Ecos (SSP)")
     engine_rows = engine_study.run(runs, say)
+    say("== chattering predicted by the describing function against the loop (results/prediction.md)")
+    predicted = prediction.write(say)
+    say("== every law with the Actuator and Sensor FMUs, against the ideal loop (results/parasitic.md)")
+    chatter_lines = chatter_summary(predicted, parasitic.write(say))
     say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/sweep.py)")
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
-                  engine_study.lines(engine_rows), sweep_lines)
+                  engine_study.lines(engine_rows), sweep_lines, chatter_lines)
     timings = cosim.ROOT / "target" / "study" / "engine-timings.md"
     timings.parent.mkdir(parents=True, exist_ok=True)
     timings.write_text("\n".join(engine_study.timing_lines(engine_rows)) + "\n")

@@ -38,7 +38,8 @@ TIMINGS = cosim.ROOT / "target" / "sweep" / "timings.csv"
 PACKAGE = pathlib.Path(__file__).resolve().parents[1]  # the smcstudy package, shipped to the workers
 METRICS = ["rise_time_mean", "overshoot_pct", "rms_error", "rms_error_late", "peak_torque"] + metrics.CHATTERING \
     + ["torque_tv"]
-TRAJECTORY = ["condition", "probe_spread", "min_sin_beta", "lambda_min", "max_tau_dist", "floor_rms"]
+TRAJECTORY = ["condition", "probe_spread", "min_sin_beta", "lambda_min", "max_tau_dist", "max_dtau_dist",
+              "floor_rms"]
 FIELDS = (["run_id", "scenario", "law", "point", "default", "mc", "plant"] + sweep_grid.GAINS
           + ["Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth", "status"]
           + METRICS + TRAJECTORY)

@@ -28,8 +28,12 @@ DEFINED = 0.95  # the selection interval needs the comparison defined in 95% of 
 # Held-out runs are made for the bracketing points a comparison's selection resamples use at
 # least this often; a resample that needs a rarer point is undefined.
 MIN_SHARE = 0.1
-# The switching gain of each law, against the disturbance bound (sliding-mode design).
-SWITCHING = {"SMC": "K", "SaturationSMC": "K", "PDParallelSMC": "Ka", "FuzzySMC": "Ka"}
+# The gain of each law's design condition and the disturbance bound it must reach
+# (sliding-mode design): the switching gain against max |tau_dist|; for super-twisting the
+# gain of the switched derivative, k2, against max |d tau_dist / dt| (Levant's condition).
+SWITCHING = {"SMC": ("K", "max_tau_dist"), "SaturationSMC": ("K", "max_tau_dist"),
+             "PDParallelSMC": ("Ka", "max_tau_dist"), "FuzzySMC": ("Ka", "max_tau_dist"),
+             "SuperTwistingSMC": ("k2", "max_dtau_dist")}
 
 
 class Table:
@@ -49,7 +53,7 @@ class Table:
             len(self.points), len(mcs))
         self.err = np.where(self.ok, get(ERR), np.nan)
         self.chat = np.where(self.ok, get(CHAT), np.nan)
-        self.dist = get("max_tau_dist")
+        self.bound = {k: get(k) for k in ("max_tau_dist", "max_dtau_dist")}
         self.floor = get("floor_rms")
         self.cluster = np.array([int(by[self.points[0]][m].get("plant", m)) for m in mcs]) if mcs else np.array([])
         self.gains = {p: gains_of(by[p][mcs[0]]) for p in self.points}
@@ -68,9 +72,9 @@ class Table:
 
 
 def meets(table, law):
-    """Per point: does its switching gain reach max |tau_dist| on every plant it ran on?"""
-    g = SWITCHING[law]
-    return np.array([table.gains[p].get(g, 0.0) >= float(np.max(table.dist[i]))
+    """Per point: does its design gain reach its disturbance bound on every plant it ran on?"""
+    g, bound = SWITCHING[law]
+    return np.array([table.gains[p].get(g, 0.0) >= float(np.max(table.bound[bound][i]))
                      for i, p in enumerate(table.points)], dtype=bool)
 
 

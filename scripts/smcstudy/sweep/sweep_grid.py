@@ -27,6 +27,7 @@ GRIDS = {
     "SaturationSMC": {"K": (0.1, 10.0, 4), "phi": (0.01, 30.0, 5)},
     "PDParallelSMC": {"Ka": (0.01, 3.0, 4), "Kb": (0.01, 10.0, 4)},
     "FuzzySMC": {"Ka": (0.01, 3.0, 3), "Kf": (0.05, 10.0, 3), "Ge": (0.3, 10.0, 2)},
+    "SuperTwistingSMC": {"k1": (0.03, 3.0, 4), "k2": (0.3, 100.0, 5)},
 }
 # PDParallelSMC's Kb scan at its default Ka (round 0): where its failures begin.
 SCAN_KB = (1.0, 10.0, 7)
@@ -37,9 +38,9 @@ ROUNDS = 4
 # How far refinement may extend a gain past the round-0 grid (docs/sweep.md): a switching
 # gain or K, Ka up to 10 N.m (6x the largest torque the step needs) and down to 1e-3 N.m
 # (300x below the disturbance's largest std); phi, Kb, Kf, Ge over four decades about
-# their grid. Kb and K/phi are also held below the sampled-data bound (sweep_front).
+# their grid (k1, k2 of SuperTwistingSMC likewise). Kb and K/phi are also held below the sampled-data bound (sweep_front).
 BOUNDS = {"K": (1e-3, 10.0), "Ka": (1e-3, 10.0), "phi": (1e-3, 300.0), "Kb": (1e-3, 100.0),
-          "Kf": (5e-3, 100.0), "Ge": (0.03, 100.0)}
+          "Kf": (5e-3, 100.0), "Ge": (0.03, 100.0), "k1": (3e-3, 30.0), "k2": (0.03, 1000.0)}
 
 # Monte-Carlo plants: Ia, Ic each within +-30% of nominal, disturbance std in [0, 0.3] N.m,
 # a disturbance seed each. The fronts use the band-limited disturbance (chattering is

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 
 from smcstudy.core import cosim  # noqa: E402
 from smcstudy.core import inertia  # noqa: E402
+from smcstudy.core import models  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
 from smcstudy.sweep import sweep_compare  # noqa: E402
 from smcstudy.study import summary  # noqa: E402
@@ -23,7 +24,7 @@ from smcstudy.sweep import sweep_grid  # noqa: E402
 from smcstudy.sweep import sweep_front  # noqa: E402
 from smcstudy.sweep.sweep_front import CHAT, ERR, SUMMARIZED, front, points  # noqa: E402
 
-COLORS = {"SMC": "tab:red", "SaturationSMC": "tab:blue", "PDParallelSMC": "tab:green", "FuzzySMC": "tab:purple"}
+COLORS = models.COLORS
 # A gain point's median chattering within this factor of its plants' median floor is "at the
 # floor": the comparisons' own rule (one constant for both).
 AT_FLOOR = sweep_compare.FLOOR_FACTOR
@@ -135,7 +136,7 @@ def plot_fronts(pts, fronts, knees, path):
 
 
 def design_flags(rows, laws):
-    """{(law, point): whether its switching gain reaches max |tau_dist| on every plant}."""
+    """{(law, point): whether its design gain reaches its disturbance bound on every plant}."""
     out = {}
     for law in laws:
         t = sweep_compare.Table([r for r in rows if r["law"] == law])
@@ -434,7 +435,8 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
             "and cut to 2-8 s): such a point is not told apart from a law that adds no chattering, and its ratios "
             "measure the floor, not the law.",
             "- Meeting the disturbance bound: the switching gain (K, or Ka) at or above max |tau_dist| on every plant "
-            "of the point (a sliding-mode design); below it the law no longer rejects the disturbance by sliding."]
+            "of the point, for SuperTwistingSMC k2 at or above max |d tau_dist / dt| (a sliding-mode design); below "
+            "it the law no longer rejects the disturbance by sliding."]
     for key, title in (("all", "all scored points"), ("design", "only points meeting the disturbance bound")):
         out += ["", f"### Comparisons at equal error, {title}", ""]
         if key == "all":

@@ -227,14 +227,20 @@ def floor_of(trace, run, step, complete):
     return _floors[key]
 
 
+def max_rate(x, step):
+    """The largest |dx/dt| of a sampled signal, by differences (0 for one sample)."""
+    return float(np.max(np.abs(np.diff(x, axis=0)))) / step if len(x) > 1 else 0.0
+
+
 def trajectory(trace, run, step, complete=True):
     """What the (possibly partial) trace says of the run's conditioning and its plant: the
-    least |sin beta|, the least eigenvalue of H(q) along it, the largest |tau_dist| and the
-    metric's floor."""
+    least |sin beta|, the least eigenvalue of H(q) along it, the largest |tau_dist| and
+    |d tau_dist / dt| and the metric's floor."""
     beta = trace[:, 1]
     return metrics.resolved_row({"min_sin_beta": float(np.min(np.abs(np.sin(beta)))),
                                  "lambda_min": float(np.min(inertia.lambda_min(run["Ia"], run["Ic"], beta))),
                                  "max_tau_dist": float(np.max(np.abs(trace[:, 6:9]))),
+                                 "max_dtau_dist": max_rate(trace[:, 6:9], step),
                                  "floor_rms": floor_of(trace, run, step, complete)})
 
 
