@@ -414,7 +414,7 @@ fn main() {
     line(String::new());
     line("| closed loop, 8 s at 1 ms through the C ABI | time [ms] |".into());
     line("|---|---|".into());
-    for ctrl in &benches[1..] {
+    for ctrl in benches[1..].iter().filter(|b| dl::is_controller(&b.f.id)) {
         let ms = best(10, 1, || closed_loop(&benches[0], ctrl, 8000)) / 1e6;
         line(format!("| SphericalMotor + {} | {ms:.2} |", ctrl.f.id));
     }

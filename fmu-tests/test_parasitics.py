@@ -186,3 +186,19 @@ def test_the_loop_through_ideal_parasitics_is_the_loop_without_them(controller, 
     real = cosim.closed_loop(controller, cosim.SCENARIOS["uncertain"], stop=2.0, fmi=fmi,
                              parasitics={"Actuator": {}, "Sensor": {}})
     assert not np.array_equal(real["tau_in"], real["tau"])  # the defaults do act
+
+
+def test_the_drive_container_is_the_masters_loop_with_the_drive():
+    """The container FMU with the Actuator and Sensor at their defaults steps the same four
+    FMUs in the master's order: the same loop bit for bit (the gain sweep's drive runs)."""
+    from fmpy.validation import validate_fmu as validate
+    from smcstudy.core import cosim
+    from smcstudy.engines import orchestrations
+    orchestrations.build_container("SMC", drive=True)
+    assert validate(str(orchestrations.container_path("SMC", drive=True))) == []
+    t, q, tau, applied = orchestrations.run_container("SMC", "uncertain_smooth", stop=1.0, drive=True)
+    r = cosim.closed_loop("SMC", cosim.SCENARIOS["uncertain_smooth"], stop=1.0,
+                          parasitics={"Actuator": {}, "Sensor": {}})
+    assert np.array_equal(t, r["time"])
+    assert np.array_equal(q, r["q"]) and np.array_equal(tau, r["tau"]) and np.array_equal(applied, r["tau_in"])
+    assert np.max(np.abs(applied - tau)) > 0.1  # the drive is in the loop

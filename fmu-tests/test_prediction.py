@@ -10,7 +10,7 @@ import pytest
 from scipy import integrate, signal
 
 from smcstudy.chatter import describing, harmonic, parasitic, prediction
-from smcstudy.core import cosim
+from smcstudy.core import cosim, metrics
 
 
 def test_relay_with_an_integrator_and_a_delay_gives_the_exact_cycle():
@@ -79,7 +79,7 @@ def test_rate_rms_of_a_sinusoid():
     tau = np.column_stack([amp * np.sin(w * t + p) for p in (0.0, 1.0, 2.0)])
     late = t >= 2.0 - 1e-12
     sinc = math.sin(w * dt / 2) / (w * dt / 2)
-    assert parasitic.rate_rms(tau, dt, late) == pytest.approx(amp * w / math.sqrt(2) * sinc, rel=2e-3)
+    assert metrics.rate_rms(tau, dt, late) == pytest.approx(amp * w / math.sqrt(2) * sinc, rel=2e-3)
 
 
 def test_the_committed_parasitic_table_is_what_the_loops_give():

@@ -146,6 +146,30 @@ def test_sweep_runs_equal_the_study_master(tmp_path):
             assert r[k] == m[k], (r["run_id"], k, r[k], m[k])
 
 
+def test_drive_sweep_runs_equal_the_study_master_with_the_drive(tmp_path):
+    """Runs of a --drive sweep, redone by cosim.closed_loop with the Actuator and Sensor at
+    their defaults: the applied torque's metrics, the command's chattering and the rate RMS."""
+    args = sweep.parse(["--drive", "--laws", "SMC", "--mc", "2", "--budget", "9", "--rounds", "1",
+                        "--out", str(tmp_path / "sweep"), "--work", str(tmp_path / "work"),
+                        "--timings", str(tmp_path / "t.csv"), "--no-report", "--workers", "2", "--heldout", "0"])
+    rows = [r for r in sweep.run(args)["rows"] if r["status"] == "ok"]
+    target = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
+    assert rows
+    for r in (rows[0], rows[-1]):
+        plant = {k: r[k] for k in ("Ia", "Ic", "disturbance_std", "disturbance_bandwidth")}
+        plant.update(disturbance_seed=int(r["disturbance_seed"]), disturbance_kind=int(r["disturbance_kind"]))
+        loop = cosim.closed_loop("SMC", plant, {v: r["K"] for v in gains.variables("K")},
+                                 parasitics={"Actuator": {}, "Sensor": {}})
+        applied = metrics.compute({**loop, "tau": loop["tau_in"]}, target)
+        late = loop["time"] >= metrics.STEP_WINDOW - 1e-12
+        want = {"rms_error_late": applied["rms_error_late"], "chattering_rms": applied["chattering_rms"],
+                "chattering_command": metrics.compute(loop, target)["chattering_rms"],
+                "rate_rms": metrics.rate_rms(loop["tau_in"], cosim.STEP, late)}
+        for k, v in want.items():
+            assert r[k] == metrics.resolved(v), (r["run_id"], k, r[k], v)
+        assert r["chattering_command"] > r["chattering_rms"]  # the actuator's lags filter the command
+
+
 def test_a_half_written_row_is_cut_and_its_run_redone(tmp_path):
     """A client killed while writing leaves half a row; resuming cuts it."""
     path = tmp_path / "runs.csv"

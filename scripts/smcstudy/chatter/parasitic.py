@@ -27,11 +27,6 @@ CASES = [("ideal", IDEAL, 1e-3)] + [("drive", DRIVE, h) for h in (2.5e-4, 5e-4, 
 TARGET = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
 
 
-def rate_rms(tau, dt, late):
-    """RMS over the late window and the axes of the torque's rate, by differences [N.m/s]."""
-    return metrics.rms(np.diff(tau, axis=0)[late[1:]] / dt)
-
-
 def measure(law, parasitics, h):
     r = cosim.closed_loop(law, cosim.SCENARIOS[PLANT], stop=cosim.STOP, step=h, parasitics=parasitics)
     t, late = r["time"], r["time"] >= metrics.STEP_WINDOW - 1e-12
@@ -39,7 +34,7 @@ def measure(law, parasitics, h):
     command = metrics.compute({"time": t, "q": r["q"], "tau": r["tau"]}, TARGET)
     return {"tracked": metrics.tracked(t, r["q"], TARGET), "rms_error_late": applied["rms_error_late"],
             "chattering_command": command["chattering_rms"], "chattering_applied": applied["chattering_rms"],
-            "rate_rms": rate_rms(r["tau_in"], h, late)}
+            "rate_rms": metrics.rate_rms(r["tau_in"], h, late)}
 
 
 def rows(quick=False):

@@ -75,6 +75,12 @@ def chattering(tau, dt, cutoff=CHATTER_CUTOFF):
     return band_stats(highpass(tau, dt, cutoff), dt)
 
 
+def rate_rms(tau, dt, late):
+    """RMS over the samples in `late` and the axes of the torque's rate, by differences
+    [N.m/s]: an actuator-wear figure, of all the torque's content."""
+    return rms(np.diff(np.asarray(tau, dtype=float), axis=0)[late[1:]] / dt)
+
+
 def resolved(value):
     """`value` at SIGNIFICANT digits (decimal rounding of its shortest repr: exact and the
     same everywhere); nan and non-floats as they are."""

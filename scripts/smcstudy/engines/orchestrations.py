@@ -135,8 +135,8 @@ def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):
     return r["time"], q, tau
 
 
-def container_path(controller):
-    return FMU_DIR / f"{controller}_loop_container.fmu"
+def container_path(controller, drive=False):
+    return FMU_DIR / f"{controller}_{'drive_' if drive else ''}loop_container.fmu"
 
 
 def _as_float64(v):
@@ -147,37 +147,50 @@ def _as_float64(v):
     return c
 
 
-def build_container(controller):
+# With the drive: the Actuator and the Sensor at their defaults between controller and plant
+# (docs/spec.md section 6), wired as the study's master wires them.
+DRIVE_WIRES = [("plant", n, "sensor", n) for n in vec("q") + vec("dq")] + \
+    [("sensor", m, "controller", n) for m, n in zip(vec("q_meas") + vec("dq_meas"), vec("q") + vec("dq"))] + \
+    [("controller", n, "actuator", m) for n, m in zip(vec("tau"), vec("tau_cmd"))] + \
+    [("actuator", n, "plant", n) for n in vec("tau")]
+
+
+def build_container(controller, drive=False):
     """target/fmu/<controller>_loop_container.fmu: plant and controller inside one FMI 2.0
     Co-Simulation FMU, stepped at 1 ms. It exposes the plant's parameters Ia, Ic,
     disturbance_std, disturbance_seed, disturbance_kind, disturbance_bandwidth and the initial
     angles q0 (plant.*: the sweep's conditioning probe moves q0), every Real parameter of the controller
-    (controller.*: its gains), the loop's signals, and the controller's outputs."""
-    plant_md = read_model_description(str(fmu("SphericalMotor")))
-    ctrl_md = read_model_description(str(fmu(controller)))
-    plant = Component(name="plant", filename=fmu("SphericalMotor"), modelDescription=plant_md)
-    ctrl = Component(name="controller", filename=fmu(controller), modelDescription=ctrl_md)
-    pv = {v.name: v for v in plant_md.modelVariables}
-    cv = {v.name: v for v in ctrl_md.modelVariables}
-    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"smc-fmu/{controller}_loop_container")) + "}"
-    md = ModelDescription(fmiVersion="2.0", modelName=f"{controller}_loop", instantiationToken=token,
-                          description=f"SphericalMotor closed loop with {controller} (container FMU)",
+    (controller.*: its gains), the loop's signals, and the controller's outputs. `drive`:
+    <controller>_drive_loop_container.fmu, with the Sensor and the Actuator at their defaults
+    in the loop, which also exposes the applied torque actuator.tau."""
+    names = ["SphericalMotor", controller] + (["Sensor", "Actuator"] if drive else [])
+    roles = ["plant", "controller"] + (["sensor", "actuator"] if drive else [])
+    mds = {r: read_model_description(str(fmu(n))) for r, n in zip(roles, names)}
+    comps = {r: (Component(name=r, filename=fmu(n), modelDescription=mds[r]),
+                 {v.name: v for v in mds[r].modelVariables}) for r, n in zip(roles, names)}
+    stem = container_path(controller, drive).stem.removesuffix("_container")
+    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"smc-fmu/{stem}_container")) + "}"
+    md = ModelDescription(fmiVersion="2.0", modelName=stem, instantiationToken=token,
+                          description=f"SphericalMotor closed loop with {controller}"
+                          + (", the Actuator and the Sensor" if drive else "") + " (container FMU)",
                           variableNamingConvention="structured")
     md.guid = token
     md.coSimulation = CoSimulation(modelIdentifier="container_fmu", fixedInternalStepSize=STEP)
     md.defaultExperiment = DefaultExperiment(startTime="0", stopTime=repr(STOP), stepSize=repr(STEP))
     units = {}
-    for u in plant_md.unitDefinitions + ctrl_md.unitDefinitions:
-        units.setdefault(u.name, u)
+    for m in mds.values():
+        for u in m.unitDefinitions:
+            units.setdefault(u.name, u)
     md.unitDefinitions = list(units.values())
     # The container runtime reserves value reference 0 for time: declare it, unmapped.
     md.modelVariables.append(ModelVariable(type="Real", variability="continuous", causality="independent",
                                            name="time", description="Simulation time"))
     mappings = {}
 
-    def expose(component, src, prefix):
+    def expose(role, name):
+        component, src = comps[role][0], comps[role][1][name]
         v = ModelVariable(type=src.type, variability=src.variability, causality=src.causality,
-                          name=f"{prefix}.{src.name}", initial=src.initial, start=src.start,
+                          name=f"{role}.{src.name}", initial=src.initial, start=src.start,
                           description=src.description)
         v.unit = src.unit
         md.modelVariables.append(v)
@@ -188,23 +201,25 @@ def build_container(controller):
 
     for n in ["Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth"] \
             + vec("q0"):
-        expose(plant, pv[n], "plant")
-    for v in ctrl_md.modelVariables:
+        expose("plant", n)
+    for v in mds["controller"].modelVariables:
         if v.causality == "parameter" and v.type == "Real":
-            expose(ctrl, v, "controller")
+            expose("controller", v.name)
     for n in PLANT_PORTS["output"]:
-        expose(plant, pv[n], "plant")
+        expose("plant", n)
     for n in CONTROLLER_PORTS["output"]:
-        expose(ctrl, cv[n], "controller")
-    comps = {"plant": (plant, pv), "controller": (ctrl, cv)}
+        expose("controller", n)
+    if drive:
+        for n in vec("tau"):
+            expose("actuator", n)
     # Plant -> controller first: the runtime applies connections in order after each step,
     # so the controller's torque is read after its inputs are fresh (Gauss-Seidel).
     connections = [Connection(startElement=comps[a][0], startConnectors=[_as_float64(comps[a][1][ca])],
                               endElement=comps[b][0], endConnectors=[_as_float64(comps[b][1][cb])])
-                   for a, ca, b, cb in WIRES]
-    config = Configuration(parallelDoStep=False, modelDescription=md, components=[plant, ctrl],
+                   for a, ca, b, cb in (DRIVE_WIRES if drive else WIRES)]
+    config = Configuration(parallelDoStep=False, modelDescription=md, components=[c for c, _ in comps.values()],
                            connections=connections, variableMappings=mappings)
-    path = container_path(controller)
+    path = container_path(controller, drive)
     unzip = pathlib.Path(tempfile.mkdtemp())
     try:
         create_container_fmu(config, unzip, path)
@@ -213,11 +228,11 @@ def build_container(controller):
     return path
 
 
-def run_container(controller, scenario="nominal", stop=STOP, step=STEP):
+def run_container(controller, scenario="nominal", stop=STOP, step=STEP, drive=False):
+    """q and the controller's tau (with the drive also the applied torque) at every step."""
     start = {f"plant.{k}": v for k, v in SCENARIOS[scenario].items()}
-    names = [f"plant.q[{i}]" for i in (1, 2, 3)] + [f"controller.tau[{i}]" for i in (1, 2, 3)]
-    r = simulate_fmu(str(container_path(controller)), stop_time=stop, step_size=step, output_interval=step,
+    names = vec("plant.q") + vec("controller.tau") + (vec("actuator.tau") if drive else [])
+    r = simulate_fmu(str(container_path(controller, drive)), stop_time=stop, step_size=step, output_interval=step,
                      start_values=start, output=names)
-    q = np.column_stack([r[n] for n in names[:3]])
-    tau = np.column_stack([r[n] for n in names[3:]])
-    return r["time"], q, tau
+    out = [np.column_stack([r[n] for n in names[k:k + 3]]) for k in range(0, len(names), 3)]
+    return (r["time"], *out)

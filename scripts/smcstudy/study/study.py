@@ -285,6 +285,27 @@ def check_orchestrations(stop=cosim.STOP):
     return out
 
 
+# The sweep with the drive: fewer plants and rounds than the ideal loop's, for the main
+# job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md).
+DRIVE_SWEEP = ["--mc", "8", "--budget", "24", "--rounds", "2", "--heldout", "16"]
+
+
+def drive_sweep_options(args):
+    """The drive sweep's options: its own size and folders, the ideal sweep's cluster."""
+    where = ["--scheduler", args.scheduler] if args.scheduler else []
+    where += ["--workers", str(args.workers)] if args.workers else []
+    return ["--fresh", "--drive", *DRIVE_SWEEP, *where, "--out", str(RESULTS / "sweep-drive"),
+            "--work", str(sweep.WORK.parent / "work-drive")]
+
+
+def drive_comparisons(lines):
+    """The drive sweep's comparisons at equal error (all scored points) for the summary."""
+    start = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, all"))
+    end = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, only"))
+    return ["With the drive, at equal error (the gain sweep with the Actuator and Sensor in the loop, "
+            "`sweep-drive/summary.md`):", ""] + lines[start + 2:end]
+
+
 def chatter_summary(predicted, parasitic_lines):
     """The summary's lines of the two chattering steps: the prediction's score and the
     parasitic table's orders (their full tables: results/prediction.md, parasitic.md)."""
@@ -293,15 +314,16 @@ def chatter_summary(predicted, parasitic_lines):
              f"actuator (`prediction.md`, method in docs/chattering.md): {within[0].lower()}{within[1:]}",
              "- Every law at its default gains with the drive's parasitic dynamics (`parasitic.md`):", ""]
             + parasitic.ranking_lines(parasitic_lines)
-            + ["", "Not answered yet: which law attenuates chattering best at equal error with the drive. The gain "
-               "sweep below runs the ideal loop only; with parasitic dynamics the laws are at their default gains, "
-               "whose errors differ."])
+            + ["", "At equal error the drive's loop is compared by a smaller gain sweep (next), at h = 1 ms and the "
+               "drive's defaults only: how the comparison at equal error depends on mu and h is not measured; the "
+               "orders above over mu and h are at default gains, whose errors differ."])
 
 
 def main(argv):
     """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
     # The sweep's options, checked before anything runs or is written (--help ends here).
     args = sweep.parse(["--fresh"] + list(argv))
+    drive_args = sweep.parse(drive_sweep_options(args))
     t0, started = time.perf_counter(), time.time()
     say("== closed loops (8 s at 1 ms)")
     runs, table = run_all()
@@ -328,6 +350,9 @@ def main(argv):
     say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/sweep.py)")
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
+    say("== the same with the drive (Actuator and Sensor) in the loop, smaller (docs/chattering.md)")
+    drive_lines = sweep_report.write(sweep.run(drive_args, say), drive_args.out, say)
+    chatter_lines += [""] + drive_comparisons(drive_lines)
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
                   engine_study.lines(engine_rows), sweep_lines, chatter_lines)

@@ -37,7 +37,7 @@ WORK = cosim.ROOT / "target" / "sweep" / "work"
 TIMINGS = cosim.ROOT / "target" / "sweep" / "timings.csv"
 PACKAGE = pathlib.Path(__file__).resolve().parents[1]  # the smcstudy package, shipped to the workers
 METRICS = ["rise_time_mean", "overshoot_pct", "rms_error", "rms_error_late", "peak_torque"] + metrics.CHATTERING \
-    + ["torque_tv"]
+    + ["torque_tv", "chattering_command", "rate_rms"]
 TRAJECTORY = ["condition", "probe_spread", "min_sin_beta", "lambda_min", "max_tau_dist", "max_dtau_dist",
               "floor_rms"]
 FIELDS = (["run_id", "scenario", "law", "point", "default", "mc", "plant"] + sweep_grid.GAINS
@@ -69,6 +69,8 @@ def parse(argv):
     p.add_argument("--out", type=pathlib.Path, default=OUT, help="where runs.csv and the report go")
     p.add_argument("--work", type=pathlib.Path, default=WORK, help="the runs as they finish (resumed from)")
     p.add_argument("--fresh", action="store_true", help="discard the results of a different earlier sweep")
+    p.add_argument("--drive", action="store_true",
+                   help="the loop with the Actuator and the Sensor at their defaults (docs/spec.md section 6)")
     p.add_argument("--no-report", action="store_true")
     a = p.parse_args(argv)
     if a.mc < 2:
@@ -202,11 +204,11 @@ def client_for(args):
     return Client(cluster), cluster
 
 
-def ship(client, laws):
+def ship(client, laws, drive=False):
     """Worker code and the laws' container FMUs, from this client to every worker."""
     from smcstudy.sweep import sweep_worker
     client.upload_file(str(package_zip()))
-    files = {law: orchestrations.build_container(law).read_bytes() for law in laws}
+    files = {law: orchestrations.build_container(law, drive).read_bytes() for law in laws}
     client.register_plugin(sweep_worker.LoopFMUs(files))
 
 
@@ -272,7 +274,7 @@ class Runner:
         from distributed import progress
         if self.client is None:
             self.client, self.cluster = client_for(self.args)
-            ship(self.client, self.args.laws)
+            ship(self.client, self.args.laws, self.args.drive)
         t0 = time.perf_counter()
         writer = Writer(self.args.work / "runs.csv", self.done, self.args.timings)
         errors = []
@@ -416,7 +418,7 @@ def robustness(runner, laws, rows, mc_plants):
 
 
 def run(args, say=print):
-    cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds)
+    cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds, args.drive)
     cfg["heldout_plants"] = args.heldout
     done = prepare(args.work, cfg, args.fresh)
     plant = cosim.start_values("SphericalMotor")
@@ -437,7 +439,8 @@ def run(args, say=print):
     write_rounds(args.out / "rounds.csv", rounds)
     return {"rows": [r for law in args.laws for r in rows[law]], "held": held, "heldout": held_rows,
             "comparisons": comparisons, "rounds": rounds, "mc": args.mc, "budget": args.budget,
-            "heldout_plants": args.heldout, "kb_limit": kb_limit(mc_plants), "laws": args.laws}
+            "heldout_plants": args.heldout, "kb_limit": kb_limit(mc_plants), "laws": args.laws,
+            "drive": args.drive, "out": args.out}
 
 
 def rewrite(src, dst, order):

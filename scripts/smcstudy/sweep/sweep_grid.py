@@ -100,10 +100,10 @@ def runs_of(scenario, law, point, index, mc_plants, default=False):
             for m, plant in enumerate(mc_plants)]
 
 
-def fmu_digest(laws):
+def fmu_digest(laws, drive=False):
     """The FMUs' contents: results of other builds are not resumed."""
     h = hashlib.sha256()
-    for name in ["SphericalMotor"] + list(laws):
+    for name in ["SphericalMotor"] + list(laws) + (["Actuator", "Sensor"] if drive else []):
         h.update(cosim.fmu(name).read_bytes())
     return h.hexdigest()[:16]
 
@@ -119,10 +119,10 @@ def code_digest():
     return h.hexdigest()[:16]
 
 
-def config(laws, mc, seed, budget=BUDGET, rounds=ROUNDS):
+def config(laws, mc, seed, budget=BUDGET, rounds=ROUNDS, drive=False):
     """What identifies a sweep's runs: a resumed sweep must have the same."""
     c = {"laws": laws, "mc": mc, "seed": seed, "grids": {k: GRIDS[k] for k in laws}, "budget": budget,
-         "rounds": rounds, "bounds": BOUNDS, "scan_kb": SCAN_KB, "fmus": fmu_digest(laws),
+         "rounds": rounds, "bounds": BOUNDS, "scan_kb": SCAN_KB, "fmus": fmu_digest(laws, drive), "drive": drive,
          "spread": SPREAD, "dist_max": DIST_MAX, "kinds": KIND, "stop": cosim.STOP, "step": cosim.STEP,
          "heldout": [HELDOUT_PLANTS, HELDOUT_SEEDS, HELDOUT_SEED_OFFSET], "code": code_digest()}
     c["id"] = hashlib.sha256(json.dumps(c, sort_keys=True).encode()).hexdigest()[:16]

@@ -6,6 +6,7 @@ robustness under the held disturbance, the figures and the summary's section."""
 
 import csv
 import math
+import pathlib
 import re
 
 import matplotlib
@@ -408,10 +409,21 @@ def write(result, out_dir, say=print):
     return said
 
 
+def folder(out):
+    """The report's folder as the repository names it (results/sweep by default)."""
+    try:
+        return str(pathlib.Path(out).resolve().relative_to(cosim.ROOT)) if out else "results/sweep"
+    except ValueError:
+        return str(out)
+
+
 def lines(result, pts, fronts, knees, laws, flags, fl, gains):
     rows, held, ho = result["rows"], result["held"], result["heldout"]
     n_sc = sum(r["status"] == "ok" and r["condition"] == "well-conditioned" for r in rows)
-    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms), each with its conditioning "
+    drive = (" with the drive (the Actuator and the Sensor at their defaults, docs/spec.md section 6, between "
+             "controller and plant; chattering and error of the applied torque)") if result.get("drive") else ""
+    where = folder(result.get("out"))
+    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms){drive}, each with its conditioning "
            f"probe, for the fronts: each gain point on the same {result['mc']} selection plants (Ia, Ic uniform within "
            f"+-{100 * sweep_grid.SPREAD:g}% of nominal, a disturbance of std uniform in [0, {sweep_grid.DIST_MAX:g}] N.m "
            f"band-limited to {cosim.BAND_LIMITED['disturbance_bandwidth']:g} Hz, a seed each); {len(ho)} on "
@@ -420,7 +432,7 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
            "are scored (tracked the step: every axis within "
            f"{metrics.TRACK_TOL:g} rad over the last {metrics.TRACK_WINDOW:g} s; and well-conditioned). Per gain point "
            "the median over its plants; a point is on a front only if every one of its runs is scored. Files: "
-           "`results/sweep/runs.csv`, `points.csv`, `comparison.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`, "
+           f"`{where}/runs.csv`, `points.csv`, `comparison.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`, "
            "`robustness.png`.",
            "", f"Rounds: every law spends exactly {result['budget']} gain points ({result['budget'] * result['mc']} runs) "
            f"over {len({r['round'] for r in result['rounds']})} rounds; after each round it adds its share of what is "

@@ -8,8 +8,8 @@ comes near the Euler angles' singularity is near-singular. Neither is scored.
 The container FMUs travel from the client to every worker inside a Dask worker plugin, are
 extracted once per worker and loaded and instantiated once per worker process; a run
 resets the instance and runs it. fmpy loads the FMU and makes the set-up calls; the loop
-calls its C functions through cffi: per step one fmi2DoStep and one fmi2GetReal of q, tau
-and tau_dist."""
+calls its C functions through cffi: per step one fmi2DoStep and one fmi2GetReal of q, the
+applied torque, tau_dist and the command."""
 
 import hashlib
 import io
@@ -32,9 +32,12 @@ from smcstudy.core import inertia
 from smcstudy.core import metrics
 
 PLUGIN = "smc-fmu-loops"
-OUTPUTS = [f"plant.q[{i}]" for i in (1, 2, 3)] + [f"controller.tau[{i}]" for i in (1, 2, 3)] \
-    + [f"plant.tau_dist[{i}]" for i in (1, 2, 3)]
-NOUT = len(OUTPUTS)
+# The trace's columns: q, the applied torque, tau_dist and the controller's command. Without
+# the drive the applied torque is the command; with it (the container exposes actuator.tau)
+# it is the actuator's output.
+def outputs(names):
+    applied = "actuator.tau" if "actuator.tau[1]" in names else "controller.tau"
+    return [f"{n}[{i}]" for n in ("plant.q", applied, "plant.tau_dist", "controller.tau") for i in (1, 2, 3)]
 WARNING = 1  # fmi2OK = 0, fmi2Warning = 1; Discard, Error, Fatal end the run
 PLANT_PARAMETERS = ("Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth")
 PROBE_ANGLE = "plant.q0[2]"
@@ -104,7 +107,8 @@ class Loop:
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip_dir),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="loop")
         self.lib = _FFI.dlopen(self.fmu.dll._name)  # the library fmpy loaded (same handle)
-        self.out_vr = _FFI.new(f"unsigned int[{NOUT}]", [self.vr[n] for n in OUTPUTS])
+        self.nout = len(outputs(self.vr))
+        self.out_vr = _FFI.new(f"unsigned int[{self.nout}]", [self.vr[n] for n in outputs(self.vr)])
         self.filled = 0  # rows of the last run's trace (all, or up to a failure)
         self._shape = None
         self.state = "fresh"  # fresh, used (reset before the next run), failed (replaced)
@@ -151,25 +155,25 @@ class Loop:
         """The trace array, a pointer to each of its rows and the communication points,
         made once per loop length: the hot loop then only calls the two C functions."""
         if self._shape != (n, step):
-            self._out = np.empty((n + 1, NOUT))
+            self._out = np.empty((n + 1, self.nout))
             base = _FFI.cast("double*", _FFI.from_buffer(self._out))
-            self._rows = [base + NOUT * k for k in range(n + 1)]
+            self._rows = [base + self.nout * k for k in range(n + 1)]
             self._times = [k * step for k in range(n)]
             self._shape = (n, step)
         return self._out, self._rows, self._times
 
     def _steps(self, n, step):
         comp = _FFI.cast("void*", self.fmu.component)
-        do_step, get_real, vr = self.lib.fmi2DoStep, self.lib.fmi2GetReal, self.out_vr
+        do_step, get_real, vr, nout = self.lib.fmi2DoStep, self.lib.fmi2GetReal, self.out_vr, self.nout
         out, rows, times = self._buffers(n, step)
         self.filled = 0
-        if get_real(comp, vr, NOUT, rows[0]) > WARNING:
+        if get_real(comp, vr, nout, rows[0]) > WARNING:
             raise FMUFailed(self._why("fmi2GetReal at t = 0"))
         for k, (t, row) in enumerate(zip(times, rows[1:]), 1):
             self.filled = k
             if do_step(comp, t, step, 1) > WARNING:
                 raise FMUFailed(self._why(f"fmi2DoStep at t = {t:g}"))
-            get_real(comp, vr, NOUT, row)
+            get_real(comp, vr, nout, row)
         self.filled = n + 1
         return out.copy()
 
@@ -206,8 +210,13 @@ def start_values(run, probe_start=None):
 
 
 def evaluate(trace, step, target):
+    """The metrics of the applied torque, and the command's chattering (the same torque
+    without the drive) and the applied torque's rate RMS over the late window."""
     t = np.arange(len(trace)) * step
     m = metrics.compute({"time": t, "q": trace[:, :3], "tau": trace[:, 3:6]}, target)
+    late = t >= metrics.STEP_WINDOW - 1e-12
+    m["chattering_command"] = metrics.band_stats(metrics.highpass(trace[:, 9:12], step)[late], step)[0]
+    m["rate_rms"] = metrics.rate_rms(trace[:, 3:6], step, late)
     return metrics.resolved_row(m), metrics.tracked(t, trace[:, :3], target)
 
 
