@@ -95,3 +95,14 @@ def test_committed_comparisons_are_at_equal_error_and_listed_once():
         assert r["resolved"] in ("True", "False")
     for (s, x, y, _), (t, u, v, _) in itertools.combinations(keys, 2):
         assert not (s == t and {x, y} == {u, v} and x != u), "a pair in both orders"
+
+
+def test_a_dominating_front_is_named_where_fronts_share_no_error():
+    """Fronts apart in error: the one with less error and less chattering at every point of
+    the other's dominates it; crossing fronts dominate neither."""
+    low = rows_of("SMC", [(1.0, 1e-4, 0.1), (2.0, 2e-4, 0.05)])
+    high = rows_of("FuzzySMC", [(1.0, 1e-2, 0.2)])
+    fronts = {law: sc.Table(r).summary(law) for law, r in (("SMC", low), ("FuzzySMC", high))}
+    assert sc.apart(fronts, ["SMC", "FuzzySMC"])[0][4] == "SMC"
+    fronts["FuzzySMC"] = sc.Table(rows_of("FuzzySMC", [(1.0, 1e-2, 0.01)])).summary("FuzzySMC")
+    assert sc.apart(fronts, ["SMC", "FuzzySMC"])[0][4] is None

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from smcstudy.chatter import pool
 from smcstudy.core import cosim, metrics
 from smcstudy.reports import stamp
 
@@ -39,8 +40,9 @@ def measure(law, parasitics, h):
 
 def rows(quick=False):
     cases = CASES[:1] + CASES[3:4] if quick else CASES
-    return [{"case": name, "h": h, "law": law, **measure(law, p, h)}
-            for name, p, h in cases for law in cosim.CONTROLLERS]
+    tasks = [(name, p, h, law) for name, p, h in cases for law in cosim.CONTROLLERS]
+    got = pool.starmap(measure, [(law, p, h) for _, p, h, law in tasks])
+    return [{"case": name, "h": h, "law": law, **m} for (name, _, h, law), m in zip(tasks, got)]
 
 
 def g(x):

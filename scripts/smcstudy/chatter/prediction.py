@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from smcstudy.chatter import describing, harmonic
+from smcstudy.chatter import describing, harmonic, pool
 from smcstudy.core import cosim
 from smcstudy.core.metrics import resolved
 from smcstudy.reports import stamp
@@ -81,40 +81,36 @@ def measured(law, params, mu_steps, delay_steps, stop=STOP):
 
 def rows(quick=False):
     cases = CASES[:1] if quick else CASES
+    tasks = [(law, params, mu_steps, delay_steps) for law, params in LAWS.items() for mu_steps, delay_steps in cases]
     out = []
-    for law, params in LAWS.items():
-        for mu_steps, delay_steps in cases:
-            meas = measured(law, params, mu_steps, delay_steps)
-            for axis, (loop, (f, a, at)) in enumerate(zip(loops(mu_steps, delay_steps), meas), 1):
-                p = predicted(law, loop, params)
-                out.append({"law": law, "mu": mu_steps * H, "delay": delay_steps * H, "axis": axis,
-                            "f_pred": p.frequency if p else math.nan, "f_meas": f,
-                            "a_pred": p.amplitude_S if p else math.nan, "a_meas": a,
-                            "tau_pred": p.amplitude_torque if p else math.nan, "tau_meas": at})
+    for (law, params, mu_steps, delay_steps), meas in zip(tasks, pool.starmap(measured, tasks)):
+        for axis, (loop, (f, a, at)) in enumerate(zip(loops(mu_steps, delay_steps), meas), 1):
+            p = predicted(law, loop, params)
+            out.append({"law": law, "mu": mu_steps * H, "delay": delay_steps * H, "axis": axis,
+                        "f_pred": p.frequency if p else math.nan, "f_meas": f,
+                        "a_pred": p.amplitude_S if p else math.nan, "a_meas": a,
+                        "tau_pred": p.amplitude_torque if p else math.nan, "tau_meas": at})
     return out
 
 
 def phi_scan(quick=False):
     """Per case and axis: the predicted largest phi, and the measured one bracketed by the scan
     (all axes share phi; an axis has a cycle when its S amplitude exceeds phi / 10)."""
+    K = cosim.start_values("SaturationSMC")["K[1]"]
+    cases = SCAN_CASES[:1] if quick else SCAN_CASES
+    pred = {c: [describing.largest_phi(loop, K) for loop in loops(*c, "onset")] for c in cases}
+    tasks = [(c, resolved(min(pred[c]) * m)) for c in cases for m in PHI_SCAN]
+    meas = pool.starmap(measured, [("SaturationSMC", {f"phi[{i}]": phi for i in (1, 2, 3)}, *c) for c, phi in tasks])
     out = []
-    for mu_steps, delay_steps in (SCAN_CASES[:1] if quick else SCAN_CASES):
-        ls = loops(mu_steps, delay_steps, "onset")
-        K = cosim.start_values("SaturationSMC")["K[1]"]
-        pred = [describing.largest_phi(loop, K) for loop in ls]
-        base = min(pred)
-        cycles = {}
-        for m in PHI_SCAN:
-            phi = resolved(base * m)
-            meas = measured("SaturationSMC", {f"phi[{i}]": phi for i in (1, 2, 3)}, mu_steps, delay_steps)
-            cycles[phi] = [a > phi / 10 for _, a, _ in meas]
+    for c in cases:
+        cycles = {phi: [a > phi / 10 for _, a, _ in m] for (cc, phi), m in zip(tasks, meas) if cc == c}
         for axis in range(3):
-            with_cycle = [phi for phi, c in cycles.items() if c[axis]]
-            without = [phi for phi, c in cycles.items() if not c[axis]]
-            out.append({"mu": mu_steps * H, "delay": delay_steps * H, "axis": axis + 1, "phi_pred": pred[axis],
+            with_cycle = [phi for phi, cyc in cycles.items() if cyc[axis]]
+            without = [phi for phi, cyc in cycles.items() if not cyc[axis]]
+            out.append({"mu": c[0] * H, "delay": c[1] * H, "axis": axis + 1, "phi_pred": pred[c][axis],
                         "largest_with": max(with_cycle) if with_cycle else math.nan,
                         "smallest_without": min(without) if without else math.nan,
-                        "consistent": bracketed(pred[axis], with_cycle, without)})
+                        "consistent": bracketed(pred[c][axis], with_cycle, without)})
     return out
 
 

@@ -166,15 +166,24 @@ def at_floor(table, br):
     return chat <= FLOOR_FACTOR * float(np.nanmedian(table.floor[table.index[br[0]]]))
 
 
+def dominates(fa, fb):
+    """Whether every point of front fb has a point of fa at or below both its median error
+    and its median chattering, below in at least one."""
+    return all(any(p[ERR] <= q[ERR] and p[CHAT] <= q[CHAT] and (p[ERR] < q[ERR] or p[CHAT] < q[CHAT])
+                   for p in fa) for q in fb)
+
+
 def apart(fronts, laws):
-    """The pairs of laws whose fronts share no error level: [(a, b, a's error span, b's)]
-    (not comparable at equal error on these runs)."""
+    """The pairs of laws whose fronts share no error level: [(a, b, a's error span, b's,
+    the law whose front dominates the other's on the selection plants, or None)] (not
+    comparable at equal error on these runs)."""
     out = []
     for i, a in enumerate(laws):
         for b in laws[i + 1:]:
             fa, fb = fronts.get(a), fronts.get(b)
             if fa and fb and overlap(fa, fb) is None:
-                out.append((a, b, (fa[0][ERR], fa[-1][ERR]), (fb[0][ERR], fb[-1][ERR])))
+                top = a if dominates(fa, fb) else b if dominates(fb, fa) else None
+                out.append((a, b, (fa[0][ERR], fa[-1][ERR]), (fb[0][ERR], fb[-1][ERR]), top))
     return out
 
 

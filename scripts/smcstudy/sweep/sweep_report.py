@@ -236,9 +236,14 @@ def comparison_lines(block, gains, heldout):
                    f"held-out plants the compared median errors differ by up to {100 * (max(gaps) - 1):.0f}% "
                    f"(median {100 * (float(np.median(gaps)) - 1):.0f}%): the column 'error A/B' gives the per-run "
                    "error ratio the chattering ratio comes with.")
-    for a, b, sa, sb in block.get("apart", []):
+    for a, b, sa, sb, top in block.get("apart", []):
+        low = b if top == a else a
+        dominated = (f" On the selection plants {top}'s front dominates {low}'s (every point of {low}'s has one of "
+                     f"{top}'s with no more median error and no more median chattering; not evaluated on held-out "
+                     "plants).") if top else ""
         out.append(f"- {a} and {b} are not compared: their fronts share no error level ({a} {sa[0]:.2e} to "
-                   f"{sa[1]:.2e} rad, {b} {sb[0]:.2e} to {sb[1]:.2e} rad); these runs cannot put them at equal error.")
+                   f"{sa[1]:.2e} rad, {b} {sb[0]:.2e} to {sb[1]:.2e} rad); these runs cannot put them at equal "
+                   f"error.{dominated}")
     if block.get("without_front"):
         out.append(f"- No front here (no point scored on every plant): {', '.join(block['without_front'])}.")
     return out

@@ -215,7 +215,9 @@ def evaluate(trace, step, target):
     t = np.arange(len(trace)) * step
     m = metrics.compute({"time": t, "q": trace[:, :3], "tau": trace[:, 3:6]}, target)
     late = t >= metrics.STEP_WINDOW - 1e-12
-    m["chattering_command"] = metrics.band_stats(metrics.highpass(trace[:, 9:12], step)[late], step)[0]
+    same = np.array_equal(trace[:, 9:12], trace[:, 3:6])  # no drive: the command is the applied torque
+    m["chattering_command"] = m["chattering_rms"] if same else \
+        metrics.band_stats(metrics.highpass(trace[:, 9:12], step)[late], step)[0]
     m["rate_rms"] = metrics.rate_rms(trace[:, 3:6], step, late)
     return metrics.resolved_row(m), metrics.tracked(t, trace[:, :3], target)
 
