@@ -106,3 +106,72 @@ def test_a_dominating_front_is_named_where_fronts_share_no_error():
     assert sc.apart(fronts, ["SMC", "FuzzySMC"])[0][4] == "SMC"
     fronts["FuzzySMC"] = sc.Table(rows_of("FuzzySMC", [(1.0, 1e-2, 0.01)])).summary("FuzzySMC")
     assert sc.apart(fronts, ["SMC", "FuzzySMC"])[0][4] is None
+
+
+def test_a_dominance_is_tested_on_the_point_nearest_in_error():
+    """The dominated front's point nearest to the dominating front in error, and the point of
+    the dominating front that dominates it nearest to it."""
+    from smcstudy.sweep import sweep_dominance as sd
+    top = sc.Table(rows_of("SuperTwistingSMC", [(1.0, 1e-5, 0.01), (2.0, 2e-5, 0.005), (3.0, 4e-5, 0.002)]))
+    low = sc.Table(rows_of("SMC", [(1.0, 1e-3, 1.0), (2.0, 4e-3, 0.5)]))
+    sel = {"SuperTwistingSMC": top, "SMC": low}
+    laws = ["SMC", "SuperTwistingSMC"]
+    fronts = {law: sel[law].summary(law) for law in laws}
+    doms = sd.plan(sel, fronts, sc.apart(fronts, laws))
+    assert len(doms) == 1 and doms[0]["law_a"] == "SuperTwistingSMC" and doms[0]["law_b"] == "SMC"
+    assert doms[0]["bracket_b"][0] == 0 and doms[0]["bracket_a"][0] == 2
+
+
+def test_held_out_dominance_needs_both_ratios_below_one():
+    """A front with half the error and a tenth of the chattering on every plant resolves; one
+    whose chattering is the same as the other's within the plants' spread does not."""
+    from smcstudy.sweep import sweep_dominance as sd
+    laws = ["SMC", "FuzzySMC"]
+    for chat, resolved in ((0.1, True), (0.999, False)):
+        rng = np.random.Generator(np.random.PCG64(3))
+        b = rows_of("SMC", [(1.0, 2e-3, 1.0)])
+        a = [dict(r, rms_error_late=r["rms_error_late"] / 2,
+                  chattering_rms=chat * r["chattering_rms"] * float(rng.uniform(0.9, 1.1)))
+             for r in rows_of("FuzzySMC", [(1.0, 2e-3, 1.0)])]
+        sel = {"SMC": sc.Table(b), "FuzzySMC": sc.Table(a)}
+        fronts = {law: sel[law].summary(law) for law in laws}
+        apart = sc.apart(fronts, laws)
+        doms = sd.plan(sel, fronts, apart)
+        out = sd.evaluate(sel, doms, sd.resamples(sel, doms))
+        assert len(out) == 1 and out[0]["law_a"] == "FuzzySMC"
+        d = out[0]
+        assert d["err_ci_low"] <= d["error_ratio"] <= d["err_ci_high"] and np.isclose(d["error_ratio"], 0.5)
+        assert d["ci_low"] <= d["median_ratio"] <= d["ci_high"]
+        assert d["resolved"] is resolved
+        assert d["defined"] == 1.0 if resolved else d["defined"] < 1.0  # a near tie loses the order in resamples
+
+
+def test_a_dominance_whose_fronts_meet_in_a_resample_is_undefined_there():
+    from smcstudy.sweep import sweep_dominance as sd
+    top = sc.Table(rows_of("FuzzySMC", [(1.0, 1e-3, 0.1)]))
+    low = sc.Table(rows_of("SMC", [(1.0, 1.1e-3, 1.0)]))  # spans meet: 1e-3 x 1.05 > 1.1e-3 / 1.05
+    sel = {"FuzzySMC": top, "SMC": low}
+    fronts = {law: sel[law].summary(law) for law in sel}
+    assert sc.apart(fronts, ["SMC", "FuzzySMC"]) == []
+    doms = [{"law_a": "FuzzySMC", "law_b": "SMC"}]
+    assert all(r[0] == (None, None) for r in sd.resamples(sel, doms))
+
+
+def test_committed_dominances_keep_to_their_rule():
+    """Both sweeps' dominance.csv: resolved exactly where all four intervals lie below 1, the
+    dominance is defined in 95% of the selection resamples and neither point is at the floor;
+    each median inside its fixed-choice interval."""
+    seen = 0
+    for folder in ("sweep", "sweep-drive"):
+        with open(cosim.ROOT / "results" / folder / "dominance.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        for r in rows:
+            x = {k: float(v) for k, v in r.items() if k.endswith(("_low", "_high", "ratio")) or k == "defined"}
+            rule = (all(x[k] < 1 for k in ("ci_high", "sel_ci_high", "err_ci_high", "err_sel_ci_high"))
+                    and x["defined"] >= sc.DEFINED and r["floor_a"] == r["floor_b"] == "False")
+            assert r["resolved"] == str(rule), r
+            if not np.isnan(x["ci_low"]):
+                assert x["ci_low"] <= x["median_ratio"] <= x["ci_high"]
+                assert x["err_ci_low"] <= x["error_ratio"] <= x["err_ci_high"]
+            seen += 1
+    assert seen, "no dominance was tested in either sweep"

@@ -93,8 +93,8 @@ def changes(table):
         here = order_of(table, name, h)
         if not here or not ideal:
             continue
-        what = [f"least chattering {here[0]} (ideal loop: {ideal[0]})" if here[0] != ideal[0]
-                else f"least chattering {here[0]} as in the ideal loop"]
+        what = [f"at default gains the least chattering is {here[0]}'s (ideal loop: {ideal[0]}'s)" if here[0] != ideal[0]
+                else f"at default gains the least chattering is {here[0]}'s, as in the ideal loop"]
         lost = [law for law in ideal if law not in here]
         gained = [law for law in here if law not in ideal]
         verb = lambda laws: "tracks" if len(laws) == 1 else "track"

@@ -287,7 +287,7 @@ def check_orchestrations(stop=cosim.STOP):
 
 # The sweep with the drive: fewer plants and rounds than the ideal loop's, for the main
 # job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md).
-DRIVE_SWEEP = ["--mc", "8", "--budget", "24", "--rounds", "2", "--heldout", "16"]
+DRIVE_SWEEP = ["--mc", "16", "--budget", "24", "--rounds", "2", "--heldout", "16"]
 
 
 def drive_sweep_options(args):

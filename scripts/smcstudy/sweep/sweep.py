@@ -1,7 +1,8 @@
 """The gain sweep on Dask: every law's attenuation gains in rounds that refine its front
 (sweep_grid.py, sweep_front.py), each point against the same Monte-Carlo plants, one closed
 loop and its conditioning probe per run in the law's container FMU (sweep_worker.py); then
-the comparisons at equal error, evaluated on held-out plants (sweep_compare.py), robustness
+the comparisons at equal error, evaluated on held-out plants (sweep_compare.py; where two
+fronts share no error level, the dominance of one over the other: sweep_dominance.py), robustness
 runs under the held disturbance, and the report (sweep_report.py).
 
 By default an in-process LocalCluster uses this machine's cores; --scheduler ADDRESS runs
@@ -371,22 +372,28 @@ def on_edge(fr, known):
 
 
 def heldout(runner, args, rows, nominal, say):
-    """The comparisons (all points, and sliding-mode design points only): chosen on the
-    selection plants, evaluated on held-out plants. -> {"all": [...], "design": [...]}"""
+    """The comparisons at equal error and the dominances where fronts share no error level
+    (all points, and sliding-mode design points only): chosen on the selection plants,
+    evaluated on held-out plants. -> {"all": {...}, "design": {...}}"""
     from smcstudy.sweep import sweep_compare as sc
+    from smcstudy.sweep import sweep_dominance as sd
     sel = {law: sc.Table(rows[law]) for law in args.laws}
-    plans = {}
+    plans, doms = {}, {}
     for key, design in (("all", False), ("design", True)):
         comps, fronts, dropped = sc.plan(sel, args.laws, design)
-        plans[key] = (comps, sc.selection_resamples(sel, args.laws, comps, design),
-                      {"dropped": dropped, "apart": sc.apart(fronts, args.laws),
+        apart = sc.apart(fronts, args.laws)
+        resampled = sc.resampled_fronts(sel, args.laws, design)
+        plans[key] = (comps, sc.selection_resamples(sel, args.laws, comps, design, resampled),
+                      {"dropped": dropped, "apart": apart,
                        "without_front": [law for law in args.laws if not fronts[law]]})
+        d = sd.plan(sel, fronts, apart)
+        doms[key] = (d, sd.resamples(sel, d, design, resampled))
     need = {}
-    for comps, res, _ in plans.values():
+    for comps, res in [p[:2] for p in plans.values()] + list(doms.values()):
         for law, ps in sc.needed(comps, res).items():
             need.setdefault(law, set()).update(ps)
     if not args.heldout or not need:
-        return {k: {"rows": [], "planned": len(c), **d} for k, (c, _, d) in plans.items()}, []
+        return {k: {"rows": [], "dominance": [], "planned": len(c), **d} for k, (c, _, d) in plans.items()}, []
     plants = sweep_grid.plants(args.heldout, args.seed + sweep_grid.HELDOUT_SEED_OFFSET, nominal,
                                sweep_grid.HELDOUT_SEEDS)
     by_point = {law: {int(r["point"]): r for r in rows[law]} for law in args.laws}
@@ -399,7 +406,8 @@ def heldout(runner, args, rows, nominal, say):
     held = {law: sc.Table([r for r in got if r["law"] == law]) for law in need}
     out = {}
     for key, (comps, res, facts) in plans.items():
-        out[key] = {"rows": sc.evaluate(held, comps, res), "planned": len(comps), **facts}
+        out[key] = {"rows": sc.evaluate(held, comps, res), "dominance": sd.evaluate(held, *doms[key]),
+                    "planned": len(comps), **facts}
     return out, got
 
 

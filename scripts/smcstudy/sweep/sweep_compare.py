@@ -187,16 +187,24 @@ def apart(fronts, laws):
     return out
 
 
-def selection_resamples(sel, laws, comps, design=False):
-    """For each selection resample: per comparison the two brackets re-derived at the level
-    at the comparison's position in the resampled fronts' shared span (None where they no
-    longer share one)."""
+def resampled_fronts(sel, laws, design=False):
+    """Each law's front in each of the SELECTION_BOOTSTRAP cluster resamples of the
+    selection plants (the same draws for every law and every use)."""
     n = next(iter(sel.values())).ok.shape[1]
     rng = np.random.Generator(np.random.PCG64(SEED))
     out = []
     for _ in range(SELECTION_BOOTSTRAP):
         idx = rng.integers(0, n, n)
-        fronts = {law: sel[law].summary(law, idx, design) for law in laws}
+        out.append({law: sel[law].summary(law, idx, design) for law in laws})
+    return out
+
+
+def selection_resamples(sel, laws, comps, design=False, resampled=None):
+    """For each selection resample: per comparison the two brackets re-derived at the level
+    at the comparison's position in the resampled fronts' shared span (None where they no
+    longer share one). resampled: resampled_fronts(sel, laws, design), if already made."""
+    out = []
+    for fronts in resampled if resampled is not None else resampled_fronts(sel, laws, design):
         row = []
         for c in comps:
             fa, fb = fronts[c["law_a"]], fronts[c["law_b"]]

@@ -1,6 +1,7 @@
 """The gain sweep's report, from the sweep's rows: per gain point the median and spread
 over the Monte-Carlo plants (points.csv), each law's front and its rounds, the comparisons
-at equal error on held-out plants (comparison.csv), failures and conditioning by class, the
+at equal error on held-out plants (comparison.csv) and, where fronts share no error level,
+the dominances (dominance.csv), failures and conditioning by class, the
 sampled-data bound against the failures and the chattering, the paper's rise times,
 robustness under the held disturbance, the figures and the summary's section."""
 
@@ -236,16 +237,52 @@ def comparison_lines(block, gains, heldout):
                    f"held-out plants the compared median errors differ by up to {100 * (max(gaps) - 1):.0f}% "
                    f"(median {100 * (float(np.median(gaps)) - 1):.0f}%): the column 'error A/B' gives the per-run "
                    "error ratio the chattering ratio comes with.")
+    tested = {(d["law_a"], d["law_b"]) for d in block.get("dominance", [])}
     for a, b, sa, sb, top in block.get("apart", []):
         low = b if top == a else a
+        where = "tested on the held-out plants below" if (top, low) in tested else "not evaluated on held-out plants"
         dominated = (f" On the selection plants {top}'s front dominates {low}'s (every point of {low}'s has one of "
-                     f"{top}'s with no more median error and no more median chattering; not evaluated on held-out "
-                     "plants).") if top else ""
+                     f"{top}'s with no more median error and no more median chattering; {where}).") if top else ""
         out.append(f"- {a} and {b} are not compared: their fronts share no error level ({a} {sa[0]:.2e} to "
                    f"{sa[1]:.2e} rad, {b} {sb[0]:.2e} to {sb[1]:.2e} rad); these runs cannot put them at equal "
                    f"error.{dominated}")
     if block.get("without_front"):
         out.append(f"- No front here (no point scored on every plant): {', '.join(block['without_front'])}.")
+    return out + dominance_lines(block.get("dominance", []), gains)
+
+
+def dominance_lines(doms, gains):
+    """The dominances where fronts share no error level, on the held-out plants."""
+    if not doms:
+        return []
+    out = ["", "Where two fronts share no error level and one dominates on the selection plants, the dominance on the "
+           "held-out plants (sweep_dominance.py): A's point dominating B's point nearest to A's front in error; per "
+           "run both ratios A/B, their medians and 95% intervals, fixed-choice and with the selection (resamples of "
+           "the selection plants that re-derive both fronts and the pair; defined where the fronts still share no "
+           "error level and A's still dominates). Resolved needs all four intervals below 1.", "",
+           "| A | B | error A / B, selection [rad] | chattering A / B, selection [N.m] | error A/B, held-out median | "
+           "fixed-choice 95% | with selection 95% | chattering A/B, held-out median | fixed-choice 95% | "
+           "with selection 95% | defined | runs A less of both / B less of both | verdict |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for d in doms:
+        floor = [d["law_" + x] for x in "ab" if d["floor_" + x]]
+        verdict = (f"{d['law_a']} has less error and less chattering" if d["resolved"] else
+                   f"not resolved: {' and '.join(floor)} at the floor" if floor else
+                   f"not resolved: defined in only {100 * d['defined']:.0f}% of the selection resamples"
+                   if not d["defined"] >= sweep_compare.DEFINED else "not resolved: an interval reaches 1")
+        out.append(f"| {bracket_label(d, 'a', gains)} | {bracket_label(d, 'b', gains)} | "
+                   f"{d['sel_error_a']:.3g} / {d['sel_error_b']:.3g} | {d['sel_chat_a']:.3g} / {d['sel_chat_b']:.3g} | "
+                   f"{d['error_ratio']:.3g} | {interval(d['err_ci_low'], d['err_ci_high'])} | "
+                   f"{interval(d['err_sel_ci_low'], d['err_sel_ci_high'])} | {d['median_ratio']:.3g} | "
+                   f"{interval(d['ci_low'], d['ci_high'])} | {interval(d['sel_ci_low'], d['sel_ci_high'])} | "
+                   f"{100 * d['defined']:.0f}% | {d['wins_a']} / {d['wins_b']} | {verdict} |")
+    won = [d for d in doms if d["resolved"]]
+    tops = {}
+    for d in won:
+        tops.setdefault(d["law_a"], []).append(d["law_b"])
+    said = "; ".join(f"{a} over {', '.join(bs)}" for a, bs in tops.items()) if won else "none"
+    out += ["", f"- Dominance resolved on the held-out plants (less error and less chattering, all four intervals "
+            f"below 1): {said} ({len(won)} of {len(doms)} tested)."]
     return out
 
 
@@ -333,6 +370,16 @@ def comparison_csv(comps, gains, path):
     write_csv(rows, keys, path)
 
 
+def dominance_csv(comps, gains, path):
+    keys = ["set", "law_a", "gains_a", "law_b", "gains_b", "floor_a", "floor_b", "sel_error_a", "sel_error_b",
+            "sel_chat_a", "sel_chat_b", "held_error_a", "held_error_b", "error_ratio", "err_ci_low", "err_ci_high",
+            "err_sel_ci_low", "err_sel_ci_high", "median_ratio", "ci_low", "ci_high", "sel_ci_low", "sel_ci_high",
+            "defined", "runs", "scored_runs", "wins_a", "wins_b", "resolved"]
+    rows = [{**d, "set": key, "gains_a": bracket_label(d, "a", gains), "gains_b": bracket_label(d, "b", gains)}
+            for key, block in comps.items() for d in block.get("dominance", [])]
+    write_csv(rows, keys, path)
+
+
 def plot_ratios(comps, path):
     rows = [(k, c) for k, b in comps.items() for c in b["rows"]]
     fig, ax = plt.subplots(figsize=(10, 0.4 * max(len(rows), 4) + 1.5))
@@ -405,12 +452,14 @@ def write(result, out_dir, say=print):
     write_csv(pts, keys, out_dir / "points.csv")
     gains = {(p["law"], p["point"]): p for p in pts}
     comparison_csv(result["comparisons"], gains, out_dir / "comparison.csv")
+    dominance_csv(result["comparisons"], gains, out_dir / "dominance.csv")
     plot_fronts(pts, fronts, knees, out_dir / "fronts.png")
     plot_ratios(result["comparisons"], out_dir / "ratios.png")
     plot_robustness(rows, result["held"], out_dir / "robustness.png")
     said = lines(result, pts, fronts, knees, laws, flags, fl, gains)
     (out_dir / "summary.md").write_text("# Chattering vs error: the gain sweep\n\n" + "\n".join(said) + "\n")
-    say(f"  sweep report: {out_dir / 'summary.md'}, fronts.png, ratios.png, robustness.png, points.csv, comparison.csv")
+    say(f"  sweep report: {out_dir / 'summary.md'}, fronts.png, ratios.png, robustness.png, points.csv, "
+        "comparison.csv, dominance.csv")
     return said
 
 
@@ -437,7 +486,7 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
            "are scored (tracked the step: every axis within "
            f"{metrics.TRACK_TOL:g} rad over the last {metrics.TRACK_WINDOW:g} s; and well-conditioned). Per gain point "
            "the median over its plants; a point is on a front only if every one of its runs is scored. Files: "
-           f"`{where}/runs.csv`, `points.csv`, `comparison.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`, "
+           f"`{where}/runs.csv`, `points.csv`, `comparison.csv`, `dominance.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`, "
            "`robustness.png`.",
            "", f"Rounds: every law spends exactly {result['budget']} gain points ({result['budget'] * result['mc']} runs) "
            f"over {len({r['round'] for r in result['rounds']})} rounds; after each round it adds its share of what is "

@@ -1,0 +1,125 @@
+"""Laws whose fronts share no error level cannot be put at equal error; where one law's front
+dominates the other's on the selection plants (no more median error and no more median
+chattering), that dominance is tested on the held-out plants with the comparisons' statistics.
+
+Pick: of the dominated front, the point nearest in (log) error to the dominating front; of the
+dominating front, the point that dominates it nearest to it in error. Evaluation: per held-out
+run the error and the chattering ratio (dominating / dominated), their medians, intervals with
+the choice fixed (a cluster bootstrap of the held-out plants, one resample for both ratios)
+and intervals with the selection (each selection resample re-derives both fronts; the
+dominance is defined where they still share no error level and the same law's front still
+dominates, and the pick is made again). Resolved needs all four intervals below 1, the
+dominance defined in sweep_compare.DEFINED of the resamples, and neither point at the floor."""
+
+import math
+
+import numpy as np
+
+from smcstudy.sweep import sweep_compare as sc
+from smcstudy.sweep.sweep_front import CHAT, ERR
+
+SEED = sc.SEED + 2
+
+
+def better(p, q):
+    """p has no more error and no more chattering than q, and less of one."""
+    return p[ERR] <= q[ERR] and p[CHAT] <= q[CHAT] and (p[ERR] < q[ERR] or p[CHAT] < q[CHAT])
+
+
+def pick(top, low):
+    """(point of front `top`, point of front `low`): the pair the dominance is tested on."""
+    lo, hi = top[0][ERR], top[-1][ERR]
+    gap = lambda e: 0.0 if lo <= e <= hi else min(abs(math.log(e / lo)), abs(math.log(e / hi)))
+    q = min(low, key=lambda p: gap(p[ERR]))
+    p = min((p for p in top if better(p, q)), key=lambda p: abs(math.log(p[ERR] / q[ERR])))
+    return p["point"], q["point"]
+
+
+def brackets(top, low):
+    p, q = pick(top, low)
+    return (p, p, 0.0), (q, q, 0.0)
+
+
+def plan(sel, fronts, apart):
+    """The dominances to test: [{law_a (dominating), law_b, bracket_a, bracket_b, selection
+    medians, floors}] for each pair of sc.apart(fronts) with a dominating front."""
+    out = []
+    for a, b, _, _, top in apart:
+        if top is None:
+            continue
+        low = b if top == a else a
+        ba, bb = brackets(fronts[top], fronts[low])
+        row = {"law_a": top, "law_b": low, "bracket_a": ba, "bracket_b": bb}
+        for side, law, br in (("a", top, ba), ("b", low, bb)):
+            row["sel_error_" + side] = float(np.nanmedian(sc.virtual(sel[law], br, "err")))
+            row["sel_chat_" + side] = float(np.nanmedian(sc.virtual(sel[law], br, "chat")))
+            row["floor_" + side] = sc.at_floor(sel[law], br)
+        out.append(row)
+    return out
+
+
+def resamples(sel, doms, design=False, resampled=None):
+    """Per selection resample (the comparisons' draws, sc.resampled_fronts): per dominance its
+    two brackets picked again, or (None, None) where the resampled fronts share an error
+    level or the law's front no longer dominates."""
+    laws = sorted({d[k] for d in doms for k in ("law_a", "law_b")})
+    if not laws:
+        return []
+    out = []
+    for fronts in resampled if resampled is not None else sc.resampled_fronts(sel, laws, design):
+        row = []
+        for d in doms:
+            top, low = fronts[d["law_a"]], fronts[d["law_b"]]
+            kept = top and low and sc.overlap(top, low) is None and sc.dominates(top, low)
+            row.append(brackets(top, low) if kept else (None, None))
+        out.append(row)
+    return out
+
+
+def _medians(chat, err, members, pick):
+    both = np.concatenate([members[j] for j in pick])
+    c, e = chat[both], err[both]
+    keep = ~(np.isnan(c) | np.isnan(e))
+    return (float(np.median(c[keep])), float(np.median(e[keep]))) if keep.any() else (math.nan, math.nan)
+
+
+def _interval(values):
+    v = np.array([x for x in values if not math.isnan(x)])
+    return (float(np.percentile(v, 2.5)), float(np.percentile(v, 97.5))) if len(v) else (math.nan, math.nan)
+
+
+def evaluate(held, doms, res):
+    """Each dominance on the held-out plants: the medians of both ratios, both intervals of
+    each, the share of resamples it is defined in, and the runs each law wins on both counts."""
+    rng = np.random.Generator(np.random.PCG64(SEED))
+    out = []
+    for k, d in enumerate(doms):
+        ha = held[d["law_a"]]
+        ids = np.unique(ha.cluster)
+        members = [np.nonzero(ha.cluster == i)[0] for i in ids]
+        chat = sc._ratio(held, d, d["bracket_a"], d["bracket_b"], "chat")
+        err = sc._ratio(held, d, d["bracket_a"], d["bracket_b"], "err")
+        fixed = [_medians(chat, err, members, rng.integers(0, len(ids), len(ids))) for _ in range(sc.BOOTSTRAP)]
+        sel = []
+        for ba, bb in (r[k] for r in res):
+            if sc._available(held, d["law_a"], ba) and sc._available(held, d["law_b"], bb):
+                sel.append(_medians(sc._ratio(held, d, ba, bb, "chat"), sc._ratio(held, d, ba, bb, "err"), members,
+                                    rng.integers(0, len(ids), len(ids))))
+        ok = ~(np.isnan(chat) | np.isnan(err))
+        row = {**d, "runs": int(chat.size), "scored_runs": int(ok.sum()),
+               "held_error_a": float(np.nanmedian(sc.virtual(ha, d["bracket_a"], "err"))),
+               "held_error_b": float(np.nanmedian(sc.virtual(held[d["law_b"]], d["bracket_b"], "err"))),
+               "median_ratio": float(np.median(chat[ok])) if ok.any() else math.nan,
+               "error_ratio": float(np.median(err[ok])) if ok.any() else math.nan,
+               "wins_a": int(np.sum((chat[ok] < 1) & (err[ok] < 1))), "wins_b": int(np.sum((chat[ok] > 1) & (err[ok] > 1))),
+               "defined": len(sel) / len(res) if res else math.nan}
+        for name, j, pairs in (("ci", 0, fixed), ("sel_ci", 0, sel), ("err_ci", 1, fixed), ("err_sel_ci", 1, sel)):
+            row[name + "_low"], row[name + "_high"] = _interval([x[j] for x in pairs])
+        out.append({**row, **verdict(row)})
+    return out
+
+
+def verdict(d):
+    highs = [d["ci_high"], d["sel_ci_high"], d["err_ci_high"], d["err_sel_ci_high"]]
+    resolved = (all(h < 1 for h in highs) and d["defined"] >= sc.DEFINED and not (d["floor_a"] or d["floor_b"]))
+    return {"resolved": bool(resolved)}
