@@ -57,6 +57,37 @@ def test_engine_loop_equals_the_master_on_its_schedule(loop_files, masters, engi
     assert np.max(np.abs(r["q"] - uniform["q"])) < 1e-9
 
 
+DRIVE = {"Actuator": {}, "Sensor": {}}
+
+
+@pytest.mark.parametrize("engine", [e for e in engines.SOURCES if e.endswith("-ssp")])
+@pytest.mark.parametrize("controller", cosim.CONTROLLERS)
+def test_the_drive_loop_in_an_engine_equals_the_masters_on_its_schedule(engine, controller):
+    """<controller>_drive_loop.ssp: the four FMUs wired as the master wires them; the engine's
+    loop equals the master's four-FMU Jacobi loop bit for bit, and differs from the
+    Gauss-Seidel one (the schedule is not a no-op)."""
+    orchestrations.write_ssp(controller, drive=True)
+    with zipfile.ZipFile(orchestrations.ssp_path(controller, drive=True)) as z:
+        ssd = ET.fromstring(z.read("SystemStructure.ssd"))
+        for model in ("SphericalMotor", controller, "Sensor", "Actuator"):
+            assert z.read(f"resources/{model}.fmu") == cosim.fmu(model).read_bytes()
+    wires = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+             for c in ssd.iter(f"{{{orchestrations.SSD}}}Connection")}
+    assert wires == set(orchestrations.DRIVE_WIRES)
+    for scenario in ("nominal", "uncertain"):
+        r = engines.run(engine, controller, scenario, drive=True)
+        ref = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], scheme="jacobi-exchanged",
+                                clock=engines.CLOCK[engine], parasitics=DRIVE)
+        assert np.array_equal(r["q"], ref["q"]) and np.array_equal(r["tau_used"], ref["tau_in"][:-1])
+        gs = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], parasitics=DRIVE)
+        assert np.abs(ref["q"] - gs["q"]).max() > 0
+
+
+def test_a_jacobi_loop_needs_both_drive_fmus():
+    with pytest.raises(ValueError, match="both with a Jacobi scheme"):
+        cosim.closed_loop("SMC", scheme="jacobi", parasitics={"Actuator": {}}, stop=0.01)
+
+
 @pytest.mark.parametrize("controller", cosim.CONTROLLERS)
 def test_osp_and_ssp_describe_the_same_loop(loop_files, controller):
     with zipfile.ZipFile(orchestrations.ssp_path(controller)) as z:

@@ -116,14 +116,17 @@ def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP
       controller's torque on them), so the first step uses the Gauss-Seidel values.
     `clock` is the engine's time arithmetic (communication_points); `fmi` the FMI version of
     the FMUs (2 or 3: the same models through fmpy's FMU2Slave or FMU3Slave API).
-    `parasitics`: {"Actuator": params, "Sensor": params} (either or both) puts those FMUs in
-    the loop, Gauss-Seidel only: controller -> Actuator -> plant -> Sensor -> controller; then
-    tau is the command and tau_in the applied torque."""
+    `parasitics`: {"Actuator": params, "Sensor": params} (both, or either with the
+    gauss-seidel scheme) puts those FMUs in the loop: controller -> Actuator -> plant ->
+    Sensor -> controller; then tau is the command and tau_in the applied torque. With the
+    Jacobi schemes each of the four steps on what the others gave after the previous step
+    (jacobi-exchanged: after one pass along the loop from the plant at initialization)."""
     if scheme not in SCHEMES:
         raise ValueError(f"unknown scheme {scheme!r}: one of {SCHEMES}")
     parasitics = parasitics or {}
-    if set(parasitics) - set(PARASITIC_PORTS) or (parasitics and scheme != "gauss-seidel"):
-        raise ValueError(f"parasitics: some of {sorted(PARASITIC_PORTS)}, with the gauss-seidel scheme")
+    if set(parasitics) - set(PARASITIC_PORTS) or (
+            parasitics and scheme != "gauss-seidel" and set(parasitics) != set(PARASITIC_PORTS)):
+        raise ValueError(f"parasitics: some of {sorted(PARASITIC_PORTS)} (both with a Jacobi scheme)")
     n = round(stop / step)
     kind = Slave if fmi == 2 else Slave3
     slaves = []
@@ -132,11 +135,13 @@ def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP
         slaves.append(plant)
         ctrl = kind(fmu(controller, fmi), name="controller").start(controller_params or {})
         slaves.append(ctrl)
-        chain = {}
+        chain, drive = {}, {}
         for name, params in parasitics.items():
             slaves.append(kind(fmu(name, fmi), name=name.lower()).start(params))
-            chain[name] = _through(slaves[-1], *PARASITIC_PORTS[name])
-        rows = _run(plant, ctrl, communication_points(n, step, clock), scheme, chain)
+            chain[name], drive[name] = _through(slaves[-1], *PARASITIC_PORTS[name]), slaves[-1]
+        points = communication_points(n, step, clock)
+        rows = _run(plant, ctrl, points, scheme, chain) if scheme == "gauss-seidel" or not chain else \
+            _run_jacobi_drive(plant, ctrl, points, scheme, drive)
     finally:
         for s in slaves:
             s.close()
@@ -196,6 +201,43 @@ def _run(plant, ctrl, points, scheme, chain=None):
             # Both read after the steps, before any new input is set.
             meas = list(get_p(p_out))[:6]
             tau = list(get_c(c_out))[:3]
+    return rows
+
+
+def _run_jacobi_drive(plant, ctrl, points, scheme, drive):
+    """The four-FMU loop on a Jacobi schedule: each step every FMU's inputs are the outputs
+    the others gave after the previous step (0 at first; jacobi-exchanged: the values of one
+    pass plant -> Sensor -> controller -> Actuator -> plant at initialization)."""
+    sensor, actuator = drive["Sensor"], drive["Actuator"]
+    s_in, s_out = sensor.vrs(PARASITIC_PORTS["Sensor"][0]), sensor.vrs(PARASITIC_PORTS["Sensor"][1])
+    a_in, a_out = actuator.vrs(PARASITIC_PORTS["Actuator"][0]), actuator.vrs(PARASITIC_PORTS["Actuator"][1])
+    p_out, c_out = plant.vrs(PLANT_OUT), ctrl.vrs(CTRL_OUT)
+    c_in, p_in = ctrl.vrs(Q + DQ), plant.vrs(TAU)
+    times, steps = points
+    n = len(steps)
+    rows = np.empty((n + 1, 1 + len(PLANT_OUT) + len(CTRL_OUT) + 3))
+    y, meas, cmd, applied = [0.0] * 6, [0.0] * 6, [0.0] * 3, [0.0] * 3
+    if scheme == "jacobi-exchanged":
+        y = list(plant.get_real(p_out))[:6]
+        sensor.set_real(s_in, y)
+        meas = list(sensor.get_real(s_out))
+        ctrl.set_real(c_in, meas)
+        cmd = list(ctrl.get_real(c_out))[:3]
+        actuator.set_real(a_in, cmd)
+        applied = list(actuator.get_real(a_out))
+    for k in range(n + 1):
+        t = times[k]
+        rows[k, 0], rows[k, 1:10], rows[k, 10:19], rows[k, 19:] = t, plant.get_real(p_out), ctrl.get_real(c_out), applied
+        if k == n:
+            break
+        plant.set_real(p_in, applied)
+        sensor.set_real(s_in, y)
+        ctrl.set_real(c_in, meas)
+        actuator.set_real(a_in, cmd)
+        for s in (plant, ctrl, sensor, actuator):
+            s.fmu.doStep(t, steps[k])
+        y, meas = list(plant.get_real(p_out))[:6], list(sensor.get_real(s_out))
+        cmd, applied = list(ctrl.get_real(c_out))[:3], list(actuator.get_real(a_out))
     return rows
 
 

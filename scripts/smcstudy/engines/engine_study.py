@@ -9,6 +9,7 @@ import numpy as np
 
 from smcstudy.core import cosim
 from smcstudy.engines import engines
+from smcstudy.engines import orchestrations
 from smcstudy.engines import osp
 
 TIMED_RUNS = 5  # per engine and controller, nominal; median and fastest are reported
@@ -53,6 +54,56 @@ def run(gauss_seidel, say=print):
             r["wall"], r["wall_min"] = statistics.median(r["walls"]), min(r["walls"])
         say(f"  {c}: " + ", ".join(f"{r['engine']} {r['wall']:.3f} s" for r in rows if r["controller"] == c))
     return rows
+
+
+DRIVE = {"Actuator": {}, "Sensor": {}}  # both at their defaults (docs/spec.md section 6)
+SSP_ENGINES = [e for e in engines.SOURCES if e.endswith("-ssp")]
+
+
+def drive_run(say=print):
+    """The loop with the Actuator and the Sensor, every controller x scenario, from
+    <controller>_drive_loop.ssp in the SSP engines: one row per engine and controller, the
+    largest differences to the master on the engine's schedule and to the study's
+    Gauss-Seidel loop with the same drive."""
+    rows = []
+    for c in cosim.CONTROLLERS:
+        orchestrations.write_ssp(c, drive=True)
+        for e in SSP_ENGINES:
+            row = {"engine": engines.SOURCES[e], "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0}
+            for s in cosim.SCENARIOS:
+                r = engines.run(e, c, s, drive=True)
+                ref = cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=engines.CLOCK[e],
+                                        parasitics=DRIVE)
+                gs = cosim.closed_loop(c, cosim.SCENARIOS[s], parasitics=DRIVE)
+                row["vs_master_q"] = max(row["vs_master_q"], float(np.abs(r["q"] - ref["q"]).max()))
+                row["vs_master_tau"] = max(row["vs_master_tau"],
+                                           float(np.abs(r["tau_used"] - ref["tau_in"][:-1]).max()))
+                row[f"vs_gs_{s}"] = float(np.abs(r["q"] - gs["q"]).max())
+            rows.append(row)
+        say(f"  {c} with the drive: " + ", ".join(f"{r['engine']} {r['vs_master_q']:.1e} rad" for r in rows
+                                                 if r["controller"] == c))
+    return rows
+
+
+def drive_lines(rows):
+    out = ["With the drive: the same in the SSP engines from `<controller>_drive_loop.ssp` (controller -> Actuator "
+           "-> plant -> Sensor -> controller, both at their defaults), against the master's four-FMU loop "
+           "(`cosim.closed_loop(..., parasitics=...)`) on the engine's schedule and on the study's Gauss-Seidel one.",
+           "", "| engine | controller | vs master on the engine's schedule: q [rad], torque [N.m] | "
+           + " | ".join(f"vs Gauss-Seidel, {s} [mrad]" for s in cosim.SCENARIOS) + " |",
+           "|---|---|---|" + "---|" * len(cosim.SCENARIOS)]
+    for r in rows:
+        out.append(f"| {r['engine']} | {r['controller']} | {r['vs_master_q']:.1e}, {r['vs_master_tau']:.1e} | "
+                   + " | ".join(f"{r[f'vs_gs_{s}'] * 1e3:.2f}" for s in cosim.SCENARIOS) + " |")
+    worst = max(max(r["vs_master_q"], r["vs_master_tau"]) for r in rows)
+    gs = [r[f"vs_gs_{s}"] for r in rows for s in cosim.SCENARIOS]
+    out += ["", f"- Every engine run with the drive equals, {'bit for bit' if worst == 0 else f'to {worst:.1e}'}, "
+            "the master's four-FMU loop on the engine's schedule (initialization: one pass plant -> Sensor -> "
+            "controller -> Actuator -> plant; then each FMU steps on the others' outputs of the previous "
+            f"communication point). Against the Gauss-Seidel loop with the same drive they differ by "
+            f"{min(gs) * 1e3:.2f} to {max(gs) * 1e3:.2f} mrad (on the Jacobi schedule each of the loop's four links "
+            "passes its value on one step later)."]
+    return out
 
 
 def lines(rows):

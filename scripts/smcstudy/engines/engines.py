@@ -44,24 +44,26 @@ SOURCES = {"libcosim-osp": "libcosim, OSP file", "libcosim-ssp": "libcosim, SSP 
 CLOCK = {"libcosim-osp": "nanoseconds", "libcosim-ssp": "nanoseconds", "ecos-ssp": "accumulated"}
 
 
-def _libcosim_execution(controller, scenario, source, step, log_level):
+def _libcosim_execution(controller, scenario, source, step, log_level, drive=False):
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     # Its default level prints every FMU message (it instantiates them with loggingOn).
     log_output_level(getattr(CosimLogLevel, log_level.upper()))
     if source == "osp":
+        if drive:
+            raise ValueError("the loop with the drive has an SSP file, not OSP files")
         if step != STEP:
             raise ValueError(f"the OSP files step at {STEP} s, not {step} s")
         return CosimExecution.from_osp_config_file(str(osp.config_path(controller, scenario)))
-    if step != ssp_step(controller):
-        raise ValueError(f"the SSP file steps at {ssp_step(controller)} s, not {step} s")
-    ex = CosimExecution.from_ssp_file(str(ssp_path(controller)))
+    if step != ssp_step(controller, drive):
+        raise ValueError(f"the SSP file steps at {ssp_step(controller, drive)} s, not {step} s")
+    ex = CosimExecution.from_ssp_file(str(ssp_path(controller, drive)))
     # Its C API applies the first parameter set bound to a component (nominal); another
     # scenario's set, read from the same SSP, is given as initial values.
     if scenario != next(iter(SCENARIOS)):
         plant = ex.slave_index_from_instance_name("plant")
         refs = _references(ex, plant)
-        for name, value in ssp_parameters(controller, scenario).items():
+        for name, value in ssp_parameters(controller, scenario, drive).items():
             set_initial = ex.integer_initial_value if isinstance(value, int) else ex.real_initial_value
             assert set_initial(plant, refs[name], value), name
     return ex
@@ -82,12 +84,12 @@ def _samples(observer, index, ref, n):
 
 
 def run_libcosim(controller, scenario="nominal", source="osp", stop=STOP, step=STEP, record=True,
-                 log_level="warning"):
+                 log_level="warning", drive=False):
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimObserver import CosimObserver
     n = round(stop / step)
     t0 = time.perf_counter()
-    ex = _libcosim_execution(controller, scenario, source, step, log_level)
+    ex = _libcosim_execution(controller, scenario, source, step, log_level, drive)
     plant = ex.slave_index_from_instance_name("plant")
     refs = _references(ex, plant)
     if record:
@@ -149,7 +151,7 @@ def _ecos_log(path, log_level):
         raise RuntimeError("an FMU failed in Ecos (which does not stop for it):\n" + "\n".join(failed[:5]))
 
 
-def run_ecos(controller, scenario="nominal", stop=STOP, step=STEP, record=True, log_level="warning"):
+def run_ecos(controller, scenario="nominal", stop=STOP, step=STEP, record=True, log_level="warning", drive=False):
     ecospy = _ecos()
     if log_level not in ECOS_LEVELS:
         raise ValueError(f"Ecos log level {log_level!r}: one of {ECOS_LEVELS}")
@@ -159,15 +161,15 @@ def run_ecos(controller, scenario="nominal", stop=STOP, step=STEP, record=True, 
     with tempfile.TemporaryDirectory() as tmp:
         log = pathlib.Path(tmp) / "ecos.log"
         with _native_stdout(log):
-            r = _ecos_loop(ecospy, controller, scenario, round(stop / step), step, record)
+            r = _ecos_loop(ecospy, controller, scenario, round(stop / step), step, record, drive)
         _ecos_log(log, log_level)
     return r
 
 
-def _ecos_loop(ecospy, controller, scenario, n, step, record):
+def _ecos_loop(ecospy, controller, scenario, n, step, record, drive=False):
     names = [f"plant::{v}" for v in Q + TAU]
     t0 = time.perf_counter()
-    sim = ecospy.EcosSimulation(ssp_path=str(ssp_path(controller)), step_size=step)
+    sim = ecospy.EcosSimulation(ssp_path=str(ssp_path(controller, drive)), step_size=step)
     try:
         if not sim.init(parameter_set=scenario):
             raise RuntimeError(f"Ecos did not initialize: {ecospy.EcosLib.get_last_error()}")
@@ -187,13 +189,14 @@ def _ecos_loop(ecospy, controller, scenario, n, step, record):
     return {"q": rows[:, :3], "tau_used": rows[:-1, 3:], "wall": wall}
 
 
-def run(engine, controller, scenario="nominal", stop=STOP, step=STEP, record=True, log_level="warning"):
+def run(engine, controller, scenario="nominal", stop=STOP, step=STEP, record=True, log_level="warning", drive=False):
     """One closed loop in `engine` (a key of SOURCES). log_level: the engine's own
-    (trace, debug, info, warning, error)."""
+    (trace, debug, info, warning, error). drive: the loop with the Actuator and the Sensor
+    (<controller>_drive_loop.ssp; SSP engines only)."""
     if engine in ("libcosim-osp", "libcosim-ssp"):
-        return run_libcosim(controller, scenario, engine.split("-")[1], stop, step, record, log_level)
+        return run_libcosim(controller, scenario, engine.split("-")[1], stop, step, record, log_level, drive)
     if engine == "ecos-ssp":
-        return run_ecos(controller, scenario, stop, step, record, log_level)
+        return run_ecos(controller, scenario, stop, step, record, log_level, drive)
     raise ValueError(f"unknown engine {engine!r}: one of {list(SOURCES)}")
 
 
@@ -205,8 +208,11 @@ def main(argv):
     p.add_argument("scenario", choices=list(SCENARIOS))
     p.add_argument("--stop", type=float, default=STOP)
     p.add_argument("--log-level", default="warning")
+    p.add_argument("--drive", action="store_true", help="the loop with the Actuator and the Sensor (SSP engines)")
     a = p.parse_args(argv)
-    r = run(a.engine, a.controller, a.scenario, stop=a.stop, log_level=a.log_level)
+    if a.drive and not a.engine.endswith("-ssp"):
+        p.error("--drive: the loop with the drive has an SSP file only (libcosim-ssp, ecos-ssp)")
+    r = run(a.engine, a.controller, a.scenario, stop=a.stop, log_level=a.log_level, drive=a.drive)
     print(f"{SOURCES[a.engine]}: {a.controller} {a.scenario}, {a.stop:g} s in {r['wall']:.3f} s; "
           f"q at the end {r['q'][-1].tolist()}", flush=True)
 

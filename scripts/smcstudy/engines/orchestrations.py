@@ -21,7 +21,7 @@ from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescrip
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssv
 
-from smcstudy.core.cosim import FMU_DIR, SCENARIOS, STEP, STOP, fmu, scenario_parameters
+from smcstudy.core.cosim import FMU_DIR, PARASITIC_PORTS, SCENARIOS, STEP, STOP, fmu, scenario_parameters
 from smcstudy.core.slave import vec
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -38,6 +38,13 @@ WIRES = [("plant", n, "controller", n) for n in vec("q") + vec("dq")] + \
         [("controller", n, "plant", n) for n in vec("tau")]
 PLANT_PORTS = {"input": vec("tau"), "output": vec("q") + vec("dq") + vec("tau_dist")}
 CONTROLLER_PORTS = {"input": vec("q") + vec("dq"), "output": vec("tau") + vec("S") + vec("q_ref")}
+# With the drive: the Actuator and the Sensor at their defaults between controller and plant
+# (docs/spec.md section 6), wired as the study's master wires them.
+DRIVE_PORTS = {model.lower(): {"input": ins, "output": outs} for model, (ins, outs) in PARASITIC_PORTS.items()}
+DRIVE_WIRES = [("plant", n, "sensor", n) for n in vec("q") + vec("dq")] + \
+    [("sensor", m, "controller", n) for m, n in zip(vec("q_meas") + vec("dq_meas"), vec("q") + vec("dq"))] + \
+    [("controller", n, "actuator", m) for n, m in zip(vec("tau"), vec("tau_cmd"))] + \
+    [("actuator", n, "plant", n) for n in vec("tau")]
 
 
 def _component(parent, name, source, ports, parameter_sets=()):
@@ -64,21 +71,23 @@ def _parameter_set(name, values):
     return root
 
 
-def ssp_path(controller):
-    return FMU_DIR / f"{controller}_loop.ssp"
+def ssp_path(controller, drive=False):
+    return FMU_DIR / f"{controller}_{'drive_' if drive else ''}loop.ssp"
 
 
 def ssv_resource(scenario):
     return f"resources/{scenario}.ssv"
 
 
-def write_ssp(controller):
+def write_ssp(controller, drive=False):
     """target/fmu/<controller>_loop.ssp: SystemStructure.ssd, both FMUs in resources/, and
     one parameter set per scenario (resources/<scenario>.ssv, named after the scenario, the
     plant's parameters by their names in the plant), bound to the plant component, the
     nominal one first. Engines that choose a named set (Ecos) take it by name; libcosim
-    applies the first; fmpy.ssp applies none of its own accord (run_ssp passes one)."""
-    name = f"{controller}_loop"
+    applies the first; fmpy.ssp applies none of its own accord (run_ssp passes one).
+    `drive`: <controller>_drive_loop.ssp, with the Sensor and the Actuator at their defaults
+    in the loop (DRIVE_WIRES)."""
+    name = f"{controller}_{'drive_' if drive else ''}loop"
     root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name=name)
     system = ET.SubElement(root, f"{{{SSD}}}System", name=name)
     elements = ET.SubElement(system, f"{{{SSD}}}Elements")
@@ -86,8 +95,11 @@ def write_ssp(controller):
     _component(elements, "plant", "resources/SphericalMotor.fmu", PLANT_PORTS,
                [ssv_resource(s) for s in SCENARIOS])
     _component(elements, "controller", f"resources/{controller}.fmu", CONTROLLER_PORTS)
+    if drive:
+        for role, model in (("sensor", "Sensor"), ("actuator", "Actuator")):
+            _component(elements, role, f"resources/{model}.fmu", DRIVE_PORTS[role])
     connections = ET.SubElement(system, f"{{{SSD}}}Connections")
-    for a, ca, b, cb in WIRES:
+    for a, ca, b, cb in DRIVE_WIRES if drive else WIRES:
         ET.SubElement(connections, f"{{{SSD}}}Connection", startElement=a, startConnector=ca,
                       endElement=b, endConnector=cb)
     experiment = ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0", stopTime=repr(STOP))
@@ -96,27 +108,27 @@ def write_ssp(controller):
                          type="com.opensimulationplatform")
     ET.SubElement(ET.SubElement(note, f"{{{OSP_ANNOTATIONS}}}Algorithm"), f"{{{OSP_ANNOTATIONS}}}FixedStepAlgorithm",
                   baseStepSize=repr(STEP))
-    path = ssp_path(controller)
+    path = ssp_path(controller, drive)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", ET.tostring(root, xml_declaration=True, encoding="UTF-8"))
-        z.write(fmu("SphericalMotor"), "resources/SphericalMotor.fmu")
-        z.write(fmu(controller), f"resources/{controller}.fmu")
+        for model in ["SphericalMotor", controller] + (["Sensor", "Actuator"] if drive else []):
+            z.write(fmu(model), f"resources/{model}.fmu")
         for scenario in SCENARIOS:
             ps = _parameter_set(scenario, scenario_parameters(scenario))
             z.writestr(ssv_resource(scenario), ET.tostring(ps, xml_declaration=True, encoding="UTF-8"))
     return path
 
 
-def ssp_step(controller):
+def ssp_step(controller, drive=False):
     """The base step size the SSP file's OSP annotation gives."""
-    with zipfile.ZipFile(ssp_path(controller)) as z:
+    with zipfile.ZipFile(ssp_path(controller, drive)) as z:
         root = ET.fromstring(z.read("SystemStructure.ssd"))
     return float(root.find(f".//{{{OSP_ANNOTATIONS}}}FixedStepAlgorithm").get("baseStepSize"))
 
 
-def ssp_parameters(controller, scenario):
+def ssp_parameters(controller, scenario, drive=False):
     """The scenario's parameter set as stored in the SSP: {parameter name in the plant: value}."""
-    ps = read_ssv(str(ssp_path(controller)), resource=ssv_resource(scenario))
+    ps = read_ssv(str(ssp_path(controller, drive)), resource=ssv_resource(scenario))
     return {p.name: int(p.value) if p.type == "Integer" else float(p.value) for p in ps.parameters}
 
 
@@ -145,14 +157,6 @@ def _as_float64(v):
     c = copy.copy(v)
     c.type = "Float64"
     return c
-
-
-# With the drive: the Actuator and the Sensor at their defaults between controller and plant
-# (docs/spec.md section 6), wired as the study's master wires them.
-DRIVE_WIRES = [("plant", n, "sensor", n) for n in vec("q") + vec("dq")] + \
-    [("sensor", m, "controller", n) for m, n in zip(vec("q_meas") + vec("dq_meas"), vec("q") + vec("dq"))] + \
-    [("controller", n, "actuator", m) for n, m in zip(vec("tau"), vec("tau_cmd"))] + \
-    [("actuator", n, "plant", n) for n in vec("tau")]
 
 
 def build_container(controller, drive=False):

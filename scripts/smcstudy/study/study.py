@@ -343,6 +343,7 @@ def main(argv):
     orch = check_orchestrations()
     say("== co-simulation engines: libcosim (OSP, SSP) and Ecos (SSP)")
     engine_rows = engine_study.run(runs, say)
+    engine_lines = engine_study.lines(engine_rows) + [""] + engine_study.drive_lines(engine_study.drive_run(say))
     say("== chattering predicted by the describing function against the loop (results/prediction.md)")
     predicted = prediction.write(say)
     say("== every law with the Actuator and Sensor FMUs, against the ideal loop (results/parasitic.md)")
@@ -355,7 +356,7 @@ def main(argv):
     chatter_lines += [""] + drive_comparisons(drive_lines)
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
-                  engine_study.lines(engine_rows), sweep_lines, chatter_lines)
+                  engine_lines, sweep_lines, chatter_lines)
     timings = cosim.ROOT / "target" / "study" / "engine-timings.md"
     timings.parent.mkdir(parents=True, exist_ok=True)
     timings.write_text("\n".join(engine_study.timing_lines(engine_rows)) + "\n")
