@@ -202,3 +202,20 @@ def test_the_drive_container_is_the_masters_loop_with_the_drive():
     assert np.array_equal(t, r["time"])
     assert np.array_equal(q, r["q"]) and np.array_equal(tau, r["tau"]) and np.array_equal(applied, r["tau_in"])
     assert np.max(np.abs(applied - tau)) > 0.1  # the drive is in the loop
+
+
+def test_the_yardstick_takes_the_same_drive():
+    """ComputedTorque through ideal parasitics is the yardstick without them bit for bit;
+    through the drive's defaults its applied torque lags its own and it reads the Sensor."""
+    from smcstudy.core import cosim
+    from smcstudy.study import computed_torque as ct
+    target = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)])
+    lam = cosim.start_values("SMC")["lambda[1]"]
+    plant = cosim.SCENARIOS["uncertain_smooth"]
+    plain = ct.closed_loop(plant, target, lam, stop=1.0)
+    ideal = ct.closed_loop(plant, target, lam, stop=1.0, parasitics=cosim.IDEAL_PARASITICS)
+    for k in plain:
+        assert np.array_equal(plain[k], ideal[k]), k
+    drive = ct.closed_loop(plant, target, lam, stop=1.0, parasitics={"Actuator": {}, "Sensor": {}})
+    assert np.max(np.abs(drive["tau_in"] - drive["tau"])) > 0.01
+    assert not np.array_equal(drive["q"], plain["q"])

@@ -13,6 +13,7 @@ import numpy as np
 
 from smcstudy.chatter import pool
 from smcstudy.core import cosim, metrics
+from smcstudy.study import computed_torque
 from smcstudy.reports import stamp
 
 PLANT = "uncertain_smooth"  # a chattering scenario: uncertain inertias, band-limited disturbance
@@ -29,7 +30,11 @@ TARGET = np.array([cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2
 
 
 def measure(law, parasitics, h):
-    r = cosim.closed_loop(law, cosim.SCENARIOS[PLANT], stop=cosim.STOP, step=h, parasitics=parasitics)
+    if law == computed_torque.NAME:  # the yardstick, given the same actuator and sensor
+        r = computed_torque.closed_loop(cosim.SCENARIOS[PLANT], TARGET, cosim.start_values("SMC")["lambda[1]"],
+                                        stop=cosim.STOP, step=h, parasitics=parasitics)
+    else:
+        r = cosim.closed_loop(law, cosim.SCENARIOS[PLANT], stop=cosim.STOP, step=h, parasitics=parasitics)
     t, late = r["time"], r["time"] >= metrics.STEP_WINDOW - 1e-12
     applied = metrics.compute({"time": t, "q": r["q"], "tau": r["tau_in"]}, TARGET)
     command = metrics.compute({"time": t, "q": r["q"], "tau": r["tau"]}, TARGET)
@@ -40,7 +45,7 @@ def measure(law, parasitics, h):
 
 def rows(quick=False):
     cases = CASES[:1] + CASES[3:4] if quick else CASES
-    tasks = [(name, p, h, law) for name, p, h in cases for law in cosim.CONTROLLERS]
+    tasks = [(name, p, h, law) for name, p, h in cases for law in cosim.CONTROLLERS + [computed_torque.NAME]]
     got = pool.starmap(measure, [(law, p, h) for _, p, h, law in tasks])
     return [{"case": name, "h": h, "law": law, **m} for (name, _, h, law), m in zip(tasks, got)]
 
@@ -68,20 +73,40 @@ def report(table):
 
 
 def ranking(table):
-    """Per case the tracking laws ordered by applied chattering (no equal-error matching here)."""
+    """Per case the tracking laws ordered by applied chattering (no equal-error matching here),
+    and the yardstick's own chattering in each case."""
     out = ["Order by chattering at the actuator's output, at default gains (their errors differ: this is not a "
            "comparison at equal error):", ""]
     for name, _, h in CASES:
-        rs = [r for r in table if r["case"] == name and r["h"] == h and r["tracked"]]
-        if rs:
-            order = sorted(rs, key=lambda r: r["chattering_applied"])
-            out.append(f"- {name}, h = {h * 1e3:g} ms: " + " < ".join(r["law"] for r in order))
-    return out + [""] + changes(table)
+        order = order_of(table, name, h)
+        if order:
+            out.append(f"- {name}, h = {h * 1e3:g} ms: " + " < ".join(order))
+    return out + [""] + yardstick_lines(table) + changes(table)
 
 
 def order_of(table, name, h):
-    rs = [r for r in table if r["case"] == name and r["h"] == h and r["tracked"]]
+    rs = [r for r in table if r["case"] == name and r["h"] == h and r["tracked"] and r["law"] != computed_torque.NAME]
     return [r["law"] for r in sorted(rs, key=lambda r: r["chattering_applied"])]
+
+
+def yardstick_lines(table):
+    """The yardstick (the torque the task needs, nothing else) through the same drive: what
+    the applied chattering figure reads when a law adds none, per case, and the laws below it."""
+    ys = [r for r in table if r["law"] == computed_torque.NAME]
+    if not ys:
+        return []
+    out = []
+    for y in ys:
+        below = [r["law"] for r in table if r["case"] == y["case"] and r["h"] == y["h"] and r["tracked"]
+                 and r["law"] != computed_torque.NAME and r["chattering_applied"] <= y["chattering_applied"]]
+        head = (f"- {y['case']}, h = {y['h'] * 1e3:g} ms: the yardstick ({computed_torque.NAME}: the true plant and "
+                "disturbance) in the same loop")
+        if not y["tracked"]:
+            out.append(f"{head} does not track (late RMS error {g(y['rms_error_late'])} rad): no floor for this case.")
+            continue
+        out.append(f"{head} tracks, applied chattering {g(y['chattering_applied'])} N.m"
+                   + (f"; at or below it: {', '.join(below)}" if below else "; every tracking law above it") + ".")
+    return out + [""]
 
 
 def changes(table):

@@ -39,27 +39,41 @@ def torque(q, dq, dist, target, ia, ic):
     return h @ (KD * (0.0 - dq) + KP * (target - q)) + bias - dist
 
 
-def closed_loop(plant_params, target, lam, stop=cosim.STOP, step=cosim.STEP):
-    """The trace of cosim.closed_loop for the yardstick (S = de + lam e with the SMC's lam)."""
+def closed_loop(plant_params, target, lam, stop=cosim.STOP, step=cosim.STEP, parasitics=None):
+    """The trace of cosim.closed_loop for the yardstick (S = de + lam e with the SMC's lam).
+    parasitics: as in cosim.closed_loop (Gauss-Seidel): the yardstick then reads q, dq from
+    the Sensor and its torque reaches the plant through the Actuator (tau: its torque,
+    tau_in: the applied one); tau_dist stays the plant's true one."""
     n = round(stop / step)
-    plant = Slave(cosim.fmu("SphericalMotor"), name="plant").start(plant_params or {})
+    slaves = [Slave(cosim.fmu("SphericalMotor"), name="plant").start(plant_params or {})]
     try:
+        plant = slaves[0]
+        links = {}
+        for name, params in (parasitics or {}).items():
+            slaves.append(Slave(cosim.fmu(name), name=name.lower()).start(params))
+            links[name] = cosim._through(slaves[-1], *cosim.PARASITIC_PORTS[name])
+        sense = links.get("Sensor", (lambda x: x, None))[0]
+        actuate = links.get("Actuator", (lambda x: x, None))[0]
         ia, ic = plant.get(["Ia", "Ic"])
         out = plant.vrs(cosim.PLANT_OUT)
         tau_in = plant.vrs(cosim.TAU)
-        rows = np.empty((n + 1, 13))
+        rows = np.empty((n + 1, 16))
         for k in range(n + 1):
             y = np.array(plant.get_real(out))
-            q, dq, dist = y[:3], y[3:6], y[6:9]
-            tau = torque(q, dq, dist, target, ia, ic)
-            rows[k, 0], rows[k, 1:10], rows[k, 10:13] = k * step, y, tau
+            meas = np.array(sense(list(y[:6])))
+            tau = torque(meas[:3], meas[3:6], y[6:9], target, ia, ic)
+            applied = actuate(list(tau))
+            rows[k, 0], rows[k, 1:10], rows[k, 10:13], rows[k, 13:16] = k * step, y, tau, applied
             if k == n:
                 break
-            plant.set_real(tau_in, list(tau))
+            plant.set_real(tau_in, list(applied))
             plant.fmu.doStep(k * step, step)
+            for _, do_step in links.values():
+                do_step(k * step, step)
     finally:
-        plant.close()
+        for s in slaves:
+            s.close()
     e, de = rows[:, 1:4] - target, rows[:, 4:7]
     return {"time": rows[:, 0], "q": rows[:, 1:4], "dq": rows[:, 4:7], "tau_dist": rows[:, 7:10],
             "tau": rows[:, 10:13], "S": de + lam * e, "q_ref": np.tile(target, (n + 1, 1)),
-            "tau_in": rows[:, 10:13]}
+            "tau_in": rows[:, 13:16]}
