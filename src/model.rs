@@ -160,11 +160,14 @@ impl Vars {
 }
 
 /// Where a saved state is restored: into an instance whose states an outside solver
-/// integrates (`continuous`, Model Exchange) or not, past initialization or not, at `time`.
+/// integrates (`continuous`, Model Exchange) or not, past initialization or not, at `time`;
+/// `failed`: in the error state, which an instance may reach before its initialization and
+/// leaves only by a reset (its model then starts afresh).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Restoring {
     pub continuous: bool,
     pub initialized: bool,
+    pub failed: bool,
     pub time: f64,
 }
 

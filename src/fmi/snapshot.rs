@@ -251,6 +251,7 @@ pub fn deserialize(
     let at = Restoring {
         continuous: model_exchange,
         initialized: !matches!(phase, Phase::Instantiated | Phase::InitializationMode),
+        failed: phase == Phase::Error,
         time,
     };
     model.check_restored(&vars, &at)?;
@@ -289,6 +290,47 @@ mod tests {
             model: (entry.create)(),
         };
         (info, serialize(info, &s))
+    }
+
+    /// A state saved before initialization, with the Actuator's delay already set (its
+    /// line takes the delay only at exitInitializationMode), reads back, also from the error
+    /// state; once initialized, a line of another delay than the saved parameter is refused.
+    #[test]
+    fn an_actuator_state_saved_before_initialization_reads_back() {
+        let entry = models::by_identifier("Actuator").unwrap();
+        let info = (entry.info)();
+        let delay = info
+            .variables
+            .iter()
+            .position(|v| v.name == "delay")
+            .unwrap();
+        let mut vars = Vars::new(info);
+        let mut values = vars.values().to_vec();
+        values[delay] = 0.003;
+        vars.replace(&values);
+        // The error state too: an illegal call before initialization ends there (fuzz seed
+        // api_sequence3/actuator_state_before_init.bin).
+        for (phase, ok) in [
+            (Phase::Instantiated, true),
+            (Phase::Error, true),
+            (Phase::StepComplete, false),
+        ] {
+            let s = Snapshot {
+                identifier: info.identifier,
+                phase,
+                model_exchange: false,
+                time: 0.0,
+                start_time: 0.0,
+                stop_time: None,
+                event_time: 0.0,
+                dirty: true,
+                vars: vars.clone(),
+                model: (entry.create)(),
+            };
+            let bytes = serialize(info, &s);
+            let mut m = (entry.create)();
+            assert_eq!(deserialize(info, &bytes, &mut m).is_ok(), ok, "{phase:?}");
+        }
     }
 
     #[test]

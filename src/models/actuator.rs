@@ -169,7 +169,10 @@ impl Model for Actuator {
     }
 
     fn check_restored(&self, vars: &Vars, at: &Restoring) -> Result<(), String> {
-        if self.line.delay != vars.get(v::DELAY) {
+        // The line takes its delay at exitInitializationMode: before it (and in the error
+        // state, which may come before it), delay may be set to anything; the line is
+        // rebuilt at initialization.
+        if at.initialized && !at.failed && self.line.delay != vars.get(v::DELAY) {
             return Err("the saved actuator's delay line is not of its delay".into());
         }
         if self.line.held.back().is_some_and(|h| h.time > at.time) {
