@@ -86,5 +86,5 @@ def test_the_committed_parasitic_table_is_what_the_loops_give():
     """results/parasitic.md's rows of the quick cases (the ideal loop and the drive at 1 ms), rerun."""
     text = (cosim.ROOT / "results" / "parasitic.md").read_text()
     table = [ln for ln in parasitic.report(parasitic.rows(quick=True)) if ln.startswith("| ") and not ln.startswith("| case")]
-    assert len(table) == 2 * len(cosim.CONTROLLERS)
+    assert len(table) == 2 * (len(cosim.CONTROLLERS) + 1)  # every law and the yardstick
     assert all(row in text for row in table), [row for row in table if row not in text]
