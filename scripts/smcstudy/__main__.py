@@ -10,6 +10,7 @@
     bench-platforms  the closed loop in the C importer, linux64 and win64 under Wine
     prediction     the describing-function prediction of chattering against the loop
     parasitic      every law with the Actuator and Sensor FMUs in the loop, against the ideal loop
+    cross-check    the FMI Cross-Check submission of the FMUs (target/cross-check, docs/conformance.md)
 
 Each command has its own --help."""
 
@@ -25,6 +26,7 @@ COMMANDS = {
     "bench-platforms": ("smcstudy.bench.platform_bench", "main"),
     "prediction": ("smcstudy.chatter.prediction", "main"),
     "parasitic": ("smcstudy.chatter.parasitic", "main"),
+    "cross-check": ("smcstudy.crosscheck.tree", "main"),
 }
 
 

@@ -1,0 +1,85 @@
+"""python -m smcstudy cross-check [--out DIR]: the FMI Cross-Check submission of every FMI 2.0
+FMU and interface the project builds (rules 4.1, section 9.1.4 and 9.1.5), into
+DIR/fmus/2.0/{cs,me}/{linux64,win64,darwin64}/smc-fmu/<version>/<Model>/ (default
+target/cross-check). The same commit writes the same bytes (docs/conformance.md)."""
+
+import argparse
+import pathlib
+import re
+import shutil
+import sys
+
+from smcstudy.core import cosim
+
+OUT = cosim.ROOT / "target" / "cross-check"
+TOOL = "smc-fmu"
+PLATFORMS = ("darwin64", "linux64", "win64")  # every FMU carries all three binaries
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def parse(argv):
+    p = Parser(prog="python -m smcstudy cross-check", description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", type=pathlib.Path, default=OUT, help="the submission's root (fmus/ goes under it)")
+    a = p.parse_args(argv)
+    if a.out.exists() and not a.out.is_dir():
+        p.error(f"--out {a.out} is not a folder")
+    missing = [m for m in MODELS if not (cosim.FMU_DIR / f"{m}.fmu").is_file()]
+    if missing:
+        p.error(f"{', '.join(missing)} not packaged in {cosim.FMU_DIR}: run `cargo run --release --bin package`")
+    return a
+
+
+MODELS = ["SphericalMotor"] + list(cosim.CONTROLLERS) + ["Actuator", "Sensor"]
+
+
+def version():
+    text = (cosim.ROOT / "Cargo.toml").read_text()
+    return re.search(r'^version = "([^"]+)"', text, re.M).group(1)
+
+
+def folder(root, kind, platform, model):
+    return root / "fmus" / "2.0" / kind / platform / TOOL / version() / model
+
+
+def write_case(root, case, say):
+    from smcstudy.crosscheck import files
+    inputs = files.csv_text(case.times, case.inputs, case.steps)
+    ref = files.csv_text(case.times, case.reference)
+    opt = files.opt_text(case)
+    for kind in case.kinds:
+        readme = files.readme_text(case, kind, version())
+        for platform in PLATFORMS:
+            d = folder(root, kind, platform, case.model)
+            d.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(cosim.FMU_DIR / f"{case.model}.fmu", d / f"{case.model}.fmu")
+            for suffix, text in (("_in.csv", inputs), ("_ref.csv", ref), ("_ref.opt", opt)):
+                (d / f"{case.model}{suffix}").write_text(text, newline="\n")
+            (d / "ReadMe.md").write_text(readme, newline="\n")
+    say(f"  {case.model}: {', '.join(case.kinds)} x {len(PLATFORMS)} platforms, "
+        f"{len(case.times)} communication points, _in.csv {len(inputs) / 1e3:.0f} kB, _ref.csv {len(ref) / 1e3:.0f} kB")
+
+
+def write(root, say=print):
+    from smcstudy.crosscheck import cases
+    fmus = root / "fmus"
+    if fmus.exists():
+        shutil.rmtree(fmus)  # nothing of an older tree survives (reproducible bytes)
+    for make in cases.CASES:
+        write_case(root, make(), say)
+    return root
+
+
+def main(argv):
+    args = parse(argv)
+    say = lambda s: print(s, flush=True)  # noqa: E731
+    say(f"== the FMI Cross-Check submission into {args.out}")
+    write(args.out, say)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
