@@ -66,7 +66,8 @@ def test_nothing_points_outside_the_repository():
 
 # How each block is made: the main job's study and sweep, the benchmarks, the capabilities.
 MAKERS = {"study": "./scripts/run.sh", "sweep": "./scripts/run.sh", "bench": "scripts/bench.sh",
-          "sweep-bench": "python -m smcstudy bench-sweep", "capabilities": "python -m smcstudy capabilities"}
+          "sweep-bench": "python -m smcstudy bench-sweep", "capabilities": "python -m smcstudy capabilities",
+          "cross-check": "python -m smcstudy cross-check --check"}
 
 
 @pytest.mark.parametrize("name", sorted(readme.WHERE))

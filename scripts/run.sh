@@ -18,13 +18,18 @@ cargo run --release --bin package 2>&1 | tee -a "$log"
 t_package=$((SECONDS - t1))
 echo "== running the study"
 "$PY" -m smcstudy study "$@" 2>&1 | tee -a "$log"
+t2=$SECONDS
+"$PY" -m smcstudy cross-check 2>&1 | tee -a "$log"
+t_cross=$((SECONDS - t2))
 echo
 echo "== where the main job's time went (s)"
 echo "  setup (Python venv, Debian packages, cross toolchains): $t_setup"
 echo "  packaging, all platforms: $t_package"
 sed -n 's/^== \([A-Za-z0-9_-]*\) library built in \([0-9.]*\) s$/    building the \1 library: \2/p' "$log"
 sed -n 's/^time: \(study\|sweep\) \([0-9.]*\) s$/  the \1: \2/p' "$log"
+echo "  the FMI Cross-Check tree: $t_cross"
 echo "  total: $((SECONDS - t0))"
 echo "== what it wrote"
 echo "  target/fmu/: $(find target/fmu -maxdepth 2 -name '*.fmu' | wc -l) FMUs (FMI 2.0 and 3.0, and the container FMUs), SSP files and OSP folders"
+echo "  target/cross-check/: the FMI Cross-Check submission, $(find target/cross-check/fmus -name '*.fmu' | wc -l) FMU folders (docs/conformance.md)"
 echo "  results/: $(git status --porcelain -- results | wc -l) files changed or new against the commit ($(find results -type f | wc -l) in all, traces included)"

@@ -18,7 +18,8 @@ DOCS = ROOT / "docs"
 BLOCKS = ROOT / "results" / "blocks"
 # Where each generated block lives.
 WHERE = {"capabilities": README, "study": README, "sweep": DOCS / "sweep.md",
-         "sweep-bench": DOCS / "sweep.md", "bench": DOCS / "performance.md"}
+         "sweep-bench": DOCS / "sweep.md", "bench": DOCS / "performance.md",
+         "cross-check": DOCS / "conformance.md"}
 
 
 def pattern(name):
