@@ -67,14 +67,7 @@ typedef struct { int unused; } Callbacks; /* FMI 3.0 passes its callbacks one by
 #else
 #define API "fmi2"
 #define STATE "FMUstate"
-typedef void (*Logger)(void *, const char *, Status, const char *, const char *, ...);
-typedef struct {
-    Logger logger;
-    void *(*allocate)(size_t, size_t);
-    void (*release)(void *);
-    void (*step_finished)(void *, Status);
-    void *environment;
-} Callbacks;
+#include "fmi2_callbacks.h"
 typedef Component (*InstantiateFn)(const char *, int, const char *, const char *, const Callbacks *, int, int);
 typedef Status (*SetupFn)(Component, int, double, double, int, double);
 typedef Status (*RealsFn)(Component, const ValueReference *, size_t, double *);

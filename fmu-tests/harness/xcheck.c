@@ -37,14 +37,7 @@
 typedef void *Component;
 typedef unsigned int Vr;
 typedef int Status; /* 0 OK, 1 Warning, 2 Discard, 3 Error, 4 Fatal */
-typedef void (*Logger)(void *, const char *, Status, const char *, const char *, ...);
-typedef struct {
-    Logger logger;
-    void *(*allocate)(size_t, size_t);
-    void (*release)(void *);
-    void (*step_finished)(void *, Status);
-    void *environment;
-} Callbacks;
+#include "fmi2_callbacks.h"
 typedef struct {
     int new_discrete_states_needed, terminate, nominals_changed, values_changed, next_time_defined;
     double next_time;
