@@ -158,11 +158,11 @@ def test_a_dominance_whose_fronts_meet_in_a_resample_is_undefined_there():
 
 
 def test_committed_dominances_keep_to_their_rule():
-    """Both sweeps' dominance.csv: resolved exactly where all four intervals lie below 1, the
+    """Every sweep's dominance.csv: resolved exactly where all four intervals lie below 1, the
     dominance is defined in 95% of the selection resamples and neither point is at the floor;
     each median inside its fixed-choice interval."""
     seen = 0
-    for folder in ("sweep", "sweep-drive"):
+    for folder in ("sweep", "sweep-drive", "sweep-drive-h0.5ms", "sweep-drive-h2ms"):
         with open(cosim.ROOT / "results" / folder / "dominance.csv", newline="") as f:
             rows = list(csv.DictReader(f))
         for r in rows:

@@ -147,8 +147,12 @@ def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):
     return r["time"], q, tau
 
 
-def container_path(controller, drive=False):
-    return FMU_DIR / f"{controller}_{'drive_' if drive else ''}loop_container.fmu"
+def container_path(controller, drive=False, step=STEP):
+    """target/fmu/ at the study's step; the sweep's own at another (target/sweep/containers/)."""
+    stem = f"{controller}_{'drive_' if drive else ''}loop"
+    if step == STEP:
+        return FMU_DIR / f"{stem}_container.fmu"
+    return FMU_DIR.parent / "sweep" / "containers" / f"{stem}_h{step * 1e3:g}ms_container.fmu"
 
 
 def _as_float64(v):
@@ -159,9 +163,9 @@ def _as_float64(v):
     return c
 
 
-def build_container(controller, drive=False):
+def build_container(controller, drive=False, step=STEP):
     """target/fmu/<controller>_loop_container.fmu: plant and controller inside one FMI 2.0
-    Co-Simulation FMU, stepped at 1 ms. It exposes the plant's parameters Ia, Ic,
+    Co-Simulation FMU, stepped at 1 ms (at `step` if given: then in container_path's folder). It exposes the plant's parameters Ia, Ic,
     disturbance_std, disturbance_seed, disturbance_kind, disturbance_bandwidth and the initial
     angles q0 (plant.*: the sweep's conditioning probe moves q0), every Real parameter of the controller
     (controller.*: its gains), the loop's signals, and the controller's outputs. `drive`:
@@ -172,15 +176,16 @@ def build_container(controller, drive=False):
     mds = {r: read_model_description(str(fmu(n))) for r, n in zip(roles, names)}
     comps = {r: (Component(name=r, filename=fmu(n), modelDescription=mds[r]),
                  {v.name: v for v in mds[r].modelVariables}) for r, n in zip(roles, names)}
-    stem = container_path(controller, drive).stem.removesuffix("_container")
+    stem = container_path(controller, drive, step).stem.removesuffix("_container")
     token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"smc-fmu/{stem}_container")) + "}"
     md = ModelDescription(fmiVersion="2.0", modelName=stem, instantiationToken=token,
                           description=f"SphericalMotor closed loop with {controller}"
                           + (", the Actuator and the Sensor" if drive else "") + " (container FMU)",
                           variableNamingConvention="structured")
     md.guid = token
-    md.coSimulation = CoSimulation(modelIdentifier="container_fmu", fixedInternalStepSize=STEP)
-    md.defaultExperiment = DefaultExperiment(startTime="0", stopTime=repr(STOP), stepSize=repr(STEP))
+    # Each component steps once per communication step: the controller samples at `step`.
+    md.coSimulation = CoSimulation(modelIdentifier="container_fmu", fixedInternalStepSize=step)
+    md.defaultExperiment = DefaultExperiment(startTime="0", stopTime=repr(STOP), stepSize=repr(step))
     units = {}
     for m in mds.values():
         for u in m.unitDefinitions:
@@ -223,7 +228,8 @@ def build_container(controller, drive=False):
                    for a, ca, b, cb in (DRIVE_WIRES if drive else WIRES)]
     config = Configuration(parallelDoStep=False, modelDescription=md, components=[c for c, _ in comps.values()],
                            connections=connections, variableMappings=mappings)
-    path = container_path(controller, drive)
+    path = container_path(controller, drive, step)
+    path.parent.mkdir(parents=True, exist_ok=True)
     unzip = pathlib.Path(tempfile.mkdtemp())
     try:
         create_container_fmu(config, unzip, path)

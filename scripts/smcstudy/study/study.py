@@ -286,24 +286,32 @@ def check_orchestrations(stop=cosim.STOP):
 
 
 # The sweep with the drive: fewer plants and rounds than the ideal loop's, for the main
-# job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md).
+# job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md), at three
+# communication steps h (the cost goes as 1 / h: 0.25 ms would take twice the 0.5 ms sweep).
 DRIVE_SWEEP = ["--mc", "16", "--budget", "24", "--rounds", "2", "--heldout", "16"]
+DRIVE_STEPS = (1e-3, 5e-4, 2e-3)
 
 
-def drive_sweep_options(args):
-    """The drive sweep's options: its own size and folders, the ideal sweep's cluster."""
+def drive_folder(step):
+    """results/<this>: sweep-drive at the study's h, sweep-drive-h<h>ms at the others."""
+    return "sweep-drive" if step == cosim.STEP else f"sweep-drive-h{step * 1e3:g}ms"
+
+
+def drive_sweep_options(args, step):
+    """The drive sweep's options at h = step: its own size and folders, the ideal sweep's cluster."""
     where = ["--scheduler", args.scheduler] if args.scheduler else []
     where += ["--workers", str(args.workers)] if args.workers else []
-    return ["--fresh", "--drive", *DRIVE_SWEEP, *where, "--out", str(RESULTS / "sweep-drive"),
-            "--work", str(sweep.WORK.parent / "work-drive")]
+    name = drive_folder(step)
+    return ["--fresh", "--drive", *DRIVE_SWEEP, "--step", repr(step), *where, "--out", str(RESULTS / name),
+            "--work", str(sweep.WORK.parent / name.replace("sweep-", "work-"))]
 
 
-def drive_comparisons(lines):
-    """The drive sweep's comparisons at equal error (all scored points) for the summary."""
+def drive_comparisons(lines, step):
+    """A drive sweep's comparisons at equal error (all scored points) for the summary."""
     start = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, all"))
     end = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, only"))
-    return ["With the drive, at equal error (the gain sweep with the Actuator and Sensor in the loop, "
-            "`sweep-drive/summary.md`):", ""] + lines[start + 2:end]
+    return [f"{summary.DRIVE_HEADING} {step * 1e3:g} ms, at equal error (the gain sweep with the Actuator and Sensor "
+            f"in the loop, `{drive_folder(step)}/summary.md`):", ""] + lines[start + 2:end]
 
 
 def chatter_summary(predicted, parasitic_lines):
@@ -314,16 +322,17 @@ def chatter_summary(predicted, parasitic_lines):
              f"actuator (`prediction.md`, method in docs/chattering.md): {within[0].lower()}{within[1:]}",
              "- Every law at its default gains with the drive's parasitic dynamics (`parasitic.md`):", ""]
             + parasitic.ranking_lines(parasitic_lines)
-            + ["", "At equal error the drive's loop is compared by a smaller gain sweep (next), at h = 1 ms and the "
-               "drive's defaults only: how the comparison at equal error depends on mu and h is not measured; the "
-               "orders above over mu and h are at default gains, whose errors differ."])
+            + ["", "At equal error the drive's loop is compared by smaller gain sweeps (next), at h = "
+               + ", ".join(f"{h * 1e3:g}" for h in sorted(DRIVE_STEPS)) + " ms with the drive's defaults (mu = "
+               f"{cosim.start_values('Actuator')['mu'] * 1e3:g} ms): how the comparison at equal error depends on mu "
+               "is not measured; the orders above over mu are at default gains, whose errors differ."])
 
 
 def main(argv):
     """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
     # The sweep's options, checked before anything runs or is written (--help ends here).
     args = sweep.parse(["--fresh"] + list(argv))
-    drive_args = sweep.parse(drive_sweep_options(args))
+    drive_args = [sweep.parse(drive_sweep_options(args, h)) for h in DRIVE_STEPS]
     t0, started = time.perf_counter(), time.time()
     say("== closed loops (8 s at 1 ms)")
     runs, table = run_all()
@@ -351,9 +360,10 @@ def main(argv):
     say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/sweep.py)")
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
-    say("== the same with the drive (Actuator and Sensor) in the loop, smaller (docs/chattering.md)")
-    drive_lines = sweep_report.write(sweep.run(drive_args, say), drive_args.out, say)
-    chatter_lines += [""] + drive_comparisons(drive_lines)
+    for h, a in zip(DRIVE_STEPS, drive_args):
+        say(f"== the same with the drive (Actuator and Sensor) in the loop at h = {h * 1e3:g} ms, smaller "
+            "(docs/chattering.md)")
+        chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h)
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
                   engine_lines, sweep_lines, chatter_lines)

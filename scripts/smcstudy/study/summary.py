@@ -247,17 +247,35 @@ def claims(runs, table, sweep, ksweep, fuzzy_eq, target):
     return lines
 
 
+# The line that opens each drive sweep's block in the summary (study.drive_comparisons).
+DRIVE_HEADING = "With the drive at h ="
+
+
+def drive_blocks(chatter):
+    """Each drive sweep's lines in the summary: [(h in ms, its folder, its lines)]."""
+    blocks = []
+    for line in chatter:
+        m = re.match(re.escape(DRIVE_HEADING) + r" ([\d.]+) ms, .*`([\w.-]+)/summary\.md`", line)
+        if m:
+            blocks.append((float(m.group(1)), m.group(2), []))
+        elif blocks:
+            blocks[-1][2].append(line)
+    return blocks
+
+
 def front_page(chatter):
     """README's share of the parasitic-dynamics section: the prediction's score, where the
-    drive changes the default-gain order, and what the drive sweep resolves on held-out plants."""
+    drive changes the default-gain order, and what each drive sweep resolves on held-out plants."""
     changes = [line for line in chatter if line.startswith("- ") and "against the ideal loop" in line]
-    equal = next((line for line in chatter if re.match(r"- \d+ of \d+ comparisons resolve", line)), None)
-    dom = next((line for line in chatter if line.startswith("- Dominance resolved on the held-out plants")), None)
     drive = []
-    if equal:
-        n, m = re.match(r"- (\d+) of (\d+)", equal).groups()
-        drive = [f"- The gain sweep with the drive (`results/sweep-drive/summary.md`): {n} of {m} comparisons at equal "
-                 "error resolve" + (f"; where fronts share no error level, {dom[2].lower()}{dom[3:]}" if dom else ".")]
+    for h, folder, lines in sorted(drive_blocks(chatter)):
+        equal = next((ln for ln in lines if re.match(r"- \d+ of \d+ comparisons resolve", ln)), None)
+        dom = next((ln for ln in lines if ln.startswith("- Dominance resolved on the held-out plants")), None)
+        if equal:
+            n, m = re.match(r"- (\d+) of (\d+)", equal).groups()
+            drive.append(f"- The gain sweep with the drive at h = {h:g} ms (`results/{folder}/summary.md`): {n} of {m} "
+                         "comparisons at equal error resolve"
+                         + (f"; where fronts share no error level, {dom[2].lower()}{dom[3:]}" if dom else "."))
     return chatter[:1] + changes + drive + [
         "- Tables: `results/prediction.md`, `results/parasitic.md`; all of it in `results/summary.md`."]
 

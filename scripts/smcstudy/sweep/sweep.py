@@ -72,8 +72,13 @@ def parse(argv):
     p.add_argument("--fresh", action="store_true", help="discard the results of a different earlier sweep")
     p.add_argument("--drive", action="store_true",
                    help="the loop with the Actuator and the Sensor at their defaults (docs/spec.md section 6)")
+    p.add_argument("--step", type=float, default=cosim.STEP,
+                   help=f"the communication step h [s] of the loops (default {cosim.STEP:g}; a whole number of "
+                        f"steps in the {cosim.STOP:g} s run, 1e-4 to 1e-2)")
     p.add_argument("--no-report", action="store_true")
     a = p.parse_args(argv)
+    if not 1e-4 <= a.step <= 1e-2 or abs(cosim.STOP / a.step - round(cosim.STOP / a.step)) > 1e-9:
+        p.error(f"--step must be in [1e-4, 1e-2] s and divide the {cosim.STOP:g} s run into whole steps")
     if a.mc < 2:
         p.error("--mc must be at least 2 (paired comparisons need plants)")
     if not 0 <= a.seed < 2**32:
@@ -205,11 +210,12 @@ def client_for(args):
     return Client(cluster), cluster
 
 
-def ship(client, laws, drive=False):
-    """Worker code and the laws' container FMUs, from this client to every worker."""
+def ship(client, laws, drive, step):
+    """Worker code and the laws' container FMUs (stepping their components at `step`), from
+    this client to every worker."""
     from smcstudy.sweep import sweep_worker
     client.upload_file(str(package_zip()))
-    files = {law: orchestrations.build_container(law, drive).read_bytes() for law in laws}
+    files = {law: orchestrations.build_container(law, drive, step).read_bytes() for law in laws}
     client.register_plugin(sweep_worker.LoopFMUs(files))
 
 
@@ -225,12 +231,12 @@ def package_zip():
     return path
 
 
-def submit(client, todo, batch, target):
+def submit(client, todo, batch, target, step):
     from smcstudy.sweep import sweep_worker
     futures = {}
     for i in range(0, len(todo), batch):
         chunk = todo[i:i + batch]
-        f = client.submit(sweep_worker.run_batch, chunk, cosim.STOP, cosim.STEP, list(target), pure=False,
+        f = client.submit(sweep_worker.run_batch, chunk, cosim.STOP, step, list(target), pure=False,
                           key=f"runs-{chunk[0]['run_id']}")
         futures[f] = chunk
     return futures
@@ -275,11 +281,11 @@ class Runner:
         from distributed import progress
         if self.client is None:
             self.client, self.cluster = client_for(self.args)
-            ship(self.client, self.args.laws, self.args.drive)
+            ship(self.client, self.args.laws, self.args.drive, self.args.step)
         t0 = time.perf_counter()
         writer = Writer(self.args.work / "runs.csv", self.done, self.args.timings)
         errors = []
-        futures = submit(self.client, todo, self.args.batch, self.target)
+        futures = submit(self.client, todo, self.args.batch, self.target, self.args.step)
         collector = threading.Thread(target=collect, args=(futures, writer, errors))
         collector.start()
         try:
@@ -325,7 +331,7 @@ def refine(runner, args, mc_plants, defaults, say):
     new = {law: list(range(len(pts[law]))) for law in laws}
     rows = {law: [] for law in laws}
     ref, hv, rounds = {}, {}, []
-    limit = kb_limit(mc_plants)
+    limit = kb_limit(mc_plants, args.step)
     for rnd in range(args.rounds):
         batch = [r for law in laws for i in new[law]
                  for r in sweep_grid.runs_of(sweep_grid.SMOOTH, law, pts[law][i], i, mc_plants,
@@ -352,11 +358,11 @@ def refine(runner, args, mc_plants, defaults, say):
     return rows, rounds
 
 
-def kb_limit(mc_plants):
+def kb_limit(mc_plants, step):
     """The sampled-data bound on a velocity gain at the start (beta = the plant's start
     value) for the least inertia among the plants: refinement does not extend Kb past it."""
     beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
-    return min(inertia.gain_bound(p["Ia"], p["Ic"], beta0, cosim.STEP) for p in mc_plants)
+    return min(inertia.gain_bound(p["Ia"], p["Ic"], beta0, step) for p in mc_plants)
 
 
 def on_edge(fr, known):
@@ -426,7 +432,7 @@ def robustness(runner, laws, rows, mc_plants):
 
 
 def run(args, say=print):
-    cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds, args.drive)
+    cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds, args.drive, args.step)
     cfg["heldout_plants"] = args.heldout
     done = prepare(args.work, cfg, args.fresh)
     plant = cosim.start_values("SphericalMotor")
@@ -447,8 +453,8 @@ def run(args, say=print):
     write_rounds(args.out / "rounds.csv", rounds)
     return {"rows": [r for law in args.laws for r in rows[law]], "held": held, "heldout": held_rows,
             "comparisons": comparisons, "rounds": rounds, "mc": args.mc, "budget": args.budget,
-            "heldout_plants": args.heldout, "kb_limit": kb_limit(mc_plants), "laws": args.laws,
-            "drive": args.drive, "out": args.out}
+            "heldout_plants": args.heldout, "kb_limit": kb_limit(mc_plants, args.step), "laws": args.laws,
+            "drive": args.drive, "out": args.out, "step": args.step}
 
 
 def rewrite(src, dst, order):

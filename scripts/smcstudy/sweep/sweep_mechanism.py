@@ -15,9 +15,9 @@ LINEAR = {"PDParallelSMC": lambda r: r["Kb"], "SaturationSMC": lambda r: r["K"] 
 NAME = {"PDParallelSMC": "Kb", "SaturationSMC": "K/phi"}
 
 
-def ratio(run, law, beta):
+def ratio(run, law, beta, step):
     """h k / (2 lambda_min(H)) of a run at attitude beta (> 1: the bound predicts instability)."""
-    return cosim.STEP * LINEAR[law](run) / (2.0 * float(inertia.lambda_min(run["Ia"], run["Ic"], beta)))
+    return step * LINEAR[law](run) / (2.0 * float(inertia.lambda_min(run["Ia"], run["Ic"], beta)))
 
 
 def auc(pos, neg):
@@ -49,16 +49,16 @@ def confusion(x, y):
     return {**c, "runs": len(x), "auc": auc(pos, neg)}
 
 
-def failures(rows, beta0, law="PDParallelSMC"):
+def failures(rows, beta0, step, law="PDParallelSMC"):
     """The bound at the start against the runs that failed."""
     mine = [r for r in rows if r["law"] == law]
-    return confusion([ratio(r, law, beta0) for r in mine], [r["status"].startswith("failed") for r in mine])
+    return confusion([ratio(r, law, beta0, step) for r in mine], [r["status"].startswith("failed") for r in mine])
 
 
-def chattering(rows, beta, floor_factor, law="SaturationSMC"):
+def chattering(rows, beta, floor_factor, step, law="SaturationSMC"):
     """The bound at `beta` against the runs whose steady chattering is above floor_factor
     times their plant's floor (runs with metrics and a floor only)."""
     mine = [r for r in rows if r["law"] == law and not r["status"].startswith("failed")
             and not math.isnan(r["chattering_rms"]) and not math.isnan(r["floor_rms"])]
-    return confusion([ratio(r, law, beta) for r in mine],
+    return confusion([ratio(r, law, beta, step) for r in mine],
                      [r["chattering_rms"] > floor_factor * r["floor_rms"] for r in mine])

@@ -303,18 +303,18 @@ def conditioning_lines(rows):
     return out
 
 
-def mechanism_lines(rows, kb_limit):
+def mechanism_lines(rows, kb_limit, step):
     from smcstudy.core import conditioning
     from smcstudy.sweep import sweep_mechanism as mech
     beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
     target = cosim.start_values("SMC")["step_target[2]"]
     out = ["| law | linear gain | outcome | bound at | runs | predicted and seen | predicted only | seen only | "
            "neither | AUC of h k / (2 lambda_min) |", "|---|---|---|---|---|---|---|---|---|---|"]
-    cases = [("PDParallelSMC", "failed", "start", mech.failures(rows, beta0)),
+    cases = [("PDParallelSMC", "failed", "start", mech.failures(rows, beta0, step)),
              ("SaturationSMC", f"chattering above {AT_FLOOR:g}x the floor", "start",
-              mech.chattering(rows, beta0, AT_FLOOR)),
+              mech.chattering(rows, beta0, AT_FLOOR, step)),
              ("SaturationSMC", f"chattering above {AT_FLOOR:g}x the floor", "target",
-              mech.chattering(rows, target, AT_FLOOR))]
+              mech.chattering(rows, target, AT_FLOOR, step))]
     for law, what, where, c in cases:
         if not c["runs"]:
             continue
@@ -329,7 +329,7 @@ def mechanism_lines(rows, kb_limit):
     return out
 
 
-def scan_lines(rows, defaults):
+def scan_lines(rows, defaults, step):
     scan = sweep_grid.scan_points("PDParallelSMC", defaults)
     if not scan:
         return []
@@ -343,7 +343,7 @@ def scan_lines(rows, defaults):
     if not kbs:
         return []
     cells = [f"{kb:.3g}: {sum(r['status'].startswith('failed') for r in by[kb])} failed, "
-             f"{sum(mech.ratio(r, 'PDParallelSMC', beta0) > 1 for r in by[kb])} predicted" for kb in kbs]
+             f"{sum(mech.ratio(r, 'PDParallelSMC', beta0, step) > 1 for r in by[kb])} predicted" for kb in kbs]
     return [f"PDParallelSMC's Kb scan at its default Ka = {scan[0]['Ka']:g} on the same {len(by[kbs[0]])} plants "
             "(runs that failed, and runs the sampled-data bound at the start predicts unstable, per Kb): "
             + "; ".join(cells) + "."]
@@ -477,7 +477,7 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
     drive = (" with the drive (the Actuator and the Sensor at their defaults, docs/spec.md section 6, between "
              "controller and plant; chattering and error of the applied torque)") if result.get("drive") else ""
     where = folder(result.get("out"))
-    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {cosim.STEP * 1e3:g} ms){drive}, each with its conditioning "
+    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {result.get('step', cosim.STEP) * 1e3:g} ms){drive}, each with its conditioning "
            f"probe, for the fronts: each gain point on the same {result['mc']} selection plants (Ia, Ic uniform within "
            f"+-{100 * sweep_grid.SPREAD:g}% of nominal, a disturbance of std uniform in [0, {sweep_grid.DIST_MAX:g}] N.m "
            f"band-limited to {cosim.BAND_LIMITED['disturbance_bandwidth']:g} Hz, a seed each); {len(ho)} on "
@@ -521,8 +521,8 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
         out += comparison_lines(result["comparisons"][key], gains, result["heldout_plants"])
     out += ["", "### Outcomes and conditioning", ""] + conditioning_lines(rows + ho)
     out += [""] + failure_lines(rows + held + ho)
-    out += ["", "### The sampled-data bound", ""] + mechanism_lines(rows, result["kb_limit"])
-    out += [""] + scan_lines(rows, cosim.start_values("PDParallelSMC"))
+    out += ["", "### The sampled-data bound", ""] + mechanism_lines(rows, result["kb_limit"], result.get("step", cosim.STEP))
+    out += [""] + scan_lines(rows, cosim.start_values("PDParallelSMC"), result.get("step", cosim.STEP))
     out += ["", "### The paper's rise times", "",
             "Gain points whose median rise (10-90%, mean of the axes) is within 10% of the paper's:", ""] + rise_lines(pts)
     out += ["", "### Robustness: the held disturbance", "",
