@@ -162,8 +162,10 @@ def test_committed_dominances_keep_to_their_rule():
     dominance is defined in 95% of the selection resamples and neither point is at the floor;
     each median inside its fixed-choice interval."""
     seen = 0
-    for folder in ("sweep", "sweep-drive", "sweep-drive-h0.5ms", "sweep-drive-h2ms"):
-        with open(cosim.ROOT / "results" / folder / "dominance.csv", newline="") as f:
+    files = sorted((cosim.ROOT / "results").glob("sweep*/dominance.csv"))
+    assert len(files) == 5, files  # the ideal loop's sweep and study.DRIVE_CASES' four
+    for path in files:
+        with open(path, newline="") as f:
             rows = list(csv.DictReader(f))
         for r in rows:
             x = {k: float(v) for k, v in r.items() if k.endswith(("_low", "_high", "ratio")) or k == "defined"}

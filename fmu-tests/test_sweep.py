@@ -313,7 +313,8 @@ def test_resume_redoes_rows_that_do_not_belong_to_the_sweep(tmp_path):
 @pytest.mark.parametrize("bad", [["--mc", "0"], ["--mc", "-1"], ["--workers", "0"], ["--batch", "0"],
                                  ["--seed", "-1"], ["--budget", "0"], ["--rounds", "0"], ["--mc", "x"],
                                  ["--heldout", "1"], ["--heldout", "-2"], ["--step", "0"], ["--step", "0.0003"],
-                                 ["--step", "0.02"]])
+                                 ["--step", "0.02"], ["--mu", "0.01"], ["--drive", "--mu", "0"],
+                                 ["--drive", "--mu", "2"]])
 def test_bad_options_end_in_one_line_before_anything_is_written(tmp_path, bad):
     out = tmp_path / "sweep"
     cmd = cli("sweep", "--out", str(out), "--work", str(tmp_path / "work"), "--no-report") + bad

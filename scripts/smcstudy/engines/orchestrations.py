@@ -147,12 +147,14 @@ def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):
     return r["time"], q, tau
 
 
-def container_path(controller, drive=False, step=STEP):
-    """target/fmu/ at the study's step; the sweep's own at another (target/sweep/containers/)."""
+def container_path(controller, drive=False, step=STEP, mu=None):
+    """target/fmu/ at the study's step and the Actuator's default mu; the sweep's own
+    otherwise (target/sweep/containers/)."""
     stem = f"{controller}_{'drive_' if drive else ''}loop"
-    if step == STEP:
+    if step == STEP and mu is None:
         return FMU_DIR / f"{stem}_container.fmu"
-    return FMU_DIR.parent / "sweep" / "containers" / f"{stem}_h{step * 1e3:g}ms_container.fmu"
+    tag = (f"_h{step * 1e3:g}ms" if step != STEP else "") + (f"_mu{mu * 1e3:g}ms" if mu is not None else "")
+    return FMU_DIR.parent / "sweep" / "containers" / f"{stem}{tag}_container.fmu"
 
 
 def _as_float64(v):
@@ -163,9 +165,11 @@ def _as_float64(v):
     return c
 
 
-def build_container(controller, drive=False, step=STEP):
+def build_container(controller, drive=False, step=STEP, mu=None):
     """target/fmu/<controller>_loop_container.fmu: plant and controller inside one FMI 2.0
-    Co-Simulation FMU, stepped at 1 ms (at `step` if given: then in container_path's folder). It exposes the plant's parameters Ia, Ic,
+    Co-Simulation FMU, stepped at 1 ms (at `step` if given; with the drive and `mu`, the
+    Actuator's time constant mu [s], exposed as actuator.mu with that start value: both then
+    in container_path's folder). It exposes the plant's parameters Ia, Ic,
     disturbance_std, disturbance_seed, disturbance_kind, disturbance_bandwidth and the initial
     angles q0 (plant.*: the sweep's conditioning probe moves q0), every Real parameter of the controller
     (controller.*: its gains), the loop's signals, and the controller's outputs. `drive`:
@@ -176,7 +180,9 @@ def build_container(controller, drive=False, step=STEP):
     mds = {r: read_model_description(str(fmu(n))) for r, n in zip(roles, names)}
     comps = {r: (Component(name=r, filename=fmu(n), modelDescription=mds[r]),
                  {v.name: v for v in mds[r].modelVariables}) for r, n in zip(roles, names)}
-    stem = container_path(controller, drive, step).stem.removesuffix("_container")
+    if mu is not None and not drive:
+        raise ValueError("mu is the Actuator's: only with the drive")
+    stem = container_path(controller, drive, step, mu).stem.removesuffix("_container")
     token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"smc-fmu/{stem}_container")) + "}"
     md = ModelDescription(fmiVersion="2.0", modelName=stem, instantiationToken=token,
                           description=f"SphericalMotor closed loop with {controller}"
@@ -196,11 +202,11 @@ def build_container(controller, drive=False, step=STEP):
                                            name="time", description="Simulation time"))
     mappings = {}
 
-    def expose(role, name):
+    def expose(role, name, start=None):
         component, src = comps[role][0], comps[role][1][name]
         v = ModelVariable(type=src.type, variability=src.variability, causality=src.causality,
-                          name=f"{role}.{src.name}", initial=src.initial, start=src.start,
-                          description=src.description)
+                          name=f"{role}.{src.name}", initial=src.initial,
+                          start=src.start if start is None else start, description=src.description)
         v.unit = src.unit
         md.modelVariables.append(v)
         mappings[v] = [(component, src)]
@@ -221,6 +227,8 @@ def build_container(controller, drive=False, step=STEP):
     if drive:
         for n in vec("tau"):
             expose("actuator", n)
+    if mu is not None:
+        expose("actuator", "mu", repr(mu))  # the runtime sets it at instantiation
     # Plant -> controller first: the runtime applies connections in order after each step,
     # so the controller's torque is read after its inputs are fresh (Gauss-Seidel).
     connections = [Connection(startElement=comps[a][0], startConnectors=[_as_float64(comps[a][1][ca])],
@@ -228,7 +236,7 @@ def build_container(controller, drive=False, step=STEP):
                    for a, ca, b, cb in (DRIVE_WIRES if drive else WIRES)]
     config = Configuration(parallelDoStep=False, modelDescription=md, components=[c for c, _ in comps.values()],
                            connections=connections, variableMappings=mappings)
-    path = container_path(controller, drive, step)
+    path = container_path(controller, drive, step, mu)
     path.parent.mkdir(parents=True, exist_ok=True)
     unzip = pathlib.Path(tempfile.mkdtemp())
     try:

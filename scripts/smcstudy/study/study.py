@@ -287,31 +287,36 @@ def check_orchestrations(stop=cosim.STOP):
 
 # The sweep with the drive: fewer plants and rounds than the ideal loop's, for the main
 # job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md), at three
-# communication steps h (the cost goes as 1 / h: 0.25 ms would take twice the 0.5 ms sweep).
+# communication steps h with the Actuator's default mu, and at mu = 10 ms (the parasitic
+# table's slow actuator) at 1 ms: (h [s], mu [s] or None for the default). A sweep's cost
+# goes as 1 / h: 0.25 ms would take twice the 0.5 ms sweep.
 DRIVE_SWEEP = ["--mc", "16", "--budget", "24", "--rounds", "2", "--heldout", "16"]
-DRIVE_STEPS = (1e-3, 5e-4, 2e-3)
+DRIVE_CASES = ((1e-3, None), (5e-4, None), (2e-3, None), (1e-3, 0.01))
 
 
-def drive_folder(step):
-    """results/<this>: sweep-drive at the study's h, sweep-drive-h<h>ms at the others."""
-    return "sweep-drive" if step == cosim.STEP else f"sweep-drive-h{step * 1e3:g}ms"
+def drive_folder(step, mu=None):
+    """results/<this>: sweep-drive at the study's h and the default mu, else tagged by both."""
+    return ("sweep-drive" + (f"-h{step * 1e3:g}ms" if step != cosim.STEP else "")
+            + (f"-mu{mu * 1e3:g}ms" if mu is not None else ""))
 
 
-def drive_sweep_options(args, step):
-    """The drive sweep's options at h = step: its own size and folders, the ideal sweep's cluster."""
+def drive_sweep_options(args, step, mu=None):
+    """The drive sweep's options at h = step (and mu): its own size and folders, the ideal sweep's cluster."""
     where = ["--scheduler", args.scheduler] if args.scheduler else []
     where += ["--workers", str(args.workers)] if args.workers else []
-    name = drive_folder(step)
+    where += ["--mu", repr(mu)] if mu is not None else []
+    name = drive_folder(step, mu)
     return ["--fresh", "--drive", *DRIVE_SWEEP, "--step", repr(step), *where, "--out", str(RESULTS / name),
             "--work", str(sweep.WORK.parent / name.replace("sweep-", "work-"))]
 
 
-def drive_comparisons(lines, step):
+def drive_comparisons(lines, step, mu=None):
     """A drive sweep's comparisons at equal error (all scored points) for the summary."""
     start = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, all"))
     end = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, only"))
-    return [f"{summary.DRIVE_HEADING} {step * 1e3:g} ms, at equal error (the gain sweep with the Actuator and Sensor "
-            f"in the loop, `{drive_folder(step)}/summary.md`):", ""] + lines[start + 2:end]
+    shown = cosim.start_values("Actuator")["mu"] if mu is None else mu
+    return [f"{summary.DRIVE_HEADING} {step * 1e3:g} ms, mu = {shown * 1e3:g} ms, at equal error (the gain sweep with "
+            f"the Actuator and Sensor in the loop, `{drive_folder(step, mu)}/summary.md`):", ""] + lines[start + 2:end]
 
 
 def chatter_summary(predicted, parasitic_lines):
@@ -322,17 +327,16 @@ def chatter_summary(predicted, parasitic_lines):
              f"actuator (`prediction.md`, method in docs/chattering.md): {within[0].lower()}{within[1:]}",
              "- Every law at its default gains with the drive's parasitic dynamics (`parasitic.md`):", ""]
             + parasitic.ranking_lines(parasitic_lines)
-            + ["", "At equal error the drive's loop is compared by smaller gain sweeps (next), at h = "
-               + ", ".join(f"{h * 1e3:g}" for h in sorted(DRIVE_STEPS)) + " ms with the drive's defaults (mu = "
-               f"{cosim.start_values('Actuator')['mu'] * 1e3:g} ms): how the comparison at equal error depends on mu "
-               "is not measured; the orders above over mu are at default gains, whose errors differ."])
+            + ["", "At equal error the drive's loop is compared by smaller gain sweeps (next), at (h, mu) = "
+               + ", ".join(f"({h * 1e3:g}, {(mu or cosim.start_values('Actuator')['mu']) * 1e3:g}) ms"
+                           for h, mu in DRIVE_CASES) + ", the Sensor and the rest of the Actuator at their defaults."])
 
 
 def main(argv):
     """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
     # The sweep's options, checked before anything runs or is written (--help ends here).
     args = sweep.parse(["--fresh"] + list(argv))
-    drive_args = [sweep.parse(drive_sweep_options(args, h)) for h in DRIVE_STEPS]
+    drive_args = [sweep.parse(drive_sweep_options(args, h, mu)) for h, mu in DRIVE_CASES]
     t0, started = time.perf_counter(), time.time()
     say("== closed loops (8 s at 1 ms)")
     runs, table = run_all()
@@ -360,10 +364,10 @@ def main(argv):
     say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/sweep.py)")
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
-    for h, a in zip(DRIVE_STEPS, drive_args):
-        say(f"== the same with the drive (Actuator and Sensor) in the loop at h = {h * 1e3:g} ms, smaller "
-            "(docs/chattering.md)")
-        chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h)
+    for (h, mu), a in zip(DRIVE_CASES, drive_args):
+        say(f"== the same with the drive (Actuator and Sensor) in the loop at h = {h * 1e3:g} ms"
+            + (f", mu = {mu * 1e3:g} ms" if mu else "") + ", smaller (docs/chattering.md)")
+        chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h, mu)
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
                   engine_lines, sweep_lines, chatter_lines)

@@ -252,14 +252,14 @@ DRIVE_HEADING = "With the drive at h ="
 
 
 def drive_blocks(chatter):
-    """Each drive sweep's lines in the summary: [(h in ms, its folder, its lines)]."""
+    """Each drive sweep's lines in the summary: [(mu in ms, h in ms, its folder, its lines)]."""
     blocks = []
     for line in chatter:
-        m = re.match(re.escape(DRIVE_HEADING) + r" ([\d.]+) ms, .*`([\w.-]+)/summary\.md`", line)
+        m = re.match(re.escape(DRIVE_HEADING) + r" ([\d.]+) ms, mu = ([\d.]+) ms, .*`([\w.-]+)/summary\.md`", line)
         if m:
-            blocks.append((float(m.group(1)), m.group(2), []))
+            blocks.append((float(m.group(2)), float(m.group(1)), m.group(3), []))
         elif blocks:
-            blocks[-1][2].append(line)
+            blocks[-1][3].append(line)
     return blocks
 
 
@@ -268,14 +268,16 @@ def front_page(chatter):
     drive changes the default-gain order, and what each drive sweep resolves on held-out plants."""
     changes = [line for line in chatter if line.startswith("- ") and "against the ideal loop" in line]
     drive = []
-    for h, folder, lines in sorted(drive_blocks(chatter)):
+    for mu, h, folder, lines in sorted(drive_blocks(chatter)):
         equal = next((ln for ln in lines if re.match(r"- \d+ of \d+ comparisons resolve", ln)), None)
         dom = next((ln for ln in lines if ln.startswith("- Dominance resolved on the held-out plants")), None)
+        none = next((ln for ln in lines if ln.startswith("- No front here")), None)
         if equal:
             n, m = re.match(r"- (\d+) of (\d+)", equal).groups()
-            drive.append(f"- The gain sweep with the drive at h = {h:g} ms (`results/{folder}/summary.md`): {n} of {m} "
-                         "comparisons at equal error resolve"
-                         + (f"; where fronts share no error level, {dom[2].lower()}{dom[3:]}" if dom else "."))
+            drive.append(f"- The gain sweep with the drive at h = {h:g} ms, mu = {mu:g} ms (`results/{folder}/summary.md`): "
+                         f"{n} of {m} comparisons at equal error resolve"
+                         + (f"; where fronts share no error level, {dom[2].lower()}{dom[3:].rstrip('.')}" if dom else "")
+                         + (f"; {none[2].lower()}{none[3:]}" if none else "."))
     return chatter[:1] + changes + drive + [
         "- Tables: `results/prediction.md`, `results/parasitic.md`; all of it in `results/summary.md`."]
 

@@ -474,7 +474,9 @@ def folder(out):
 def lines(result, pts, fronts, knees, laws, flags, fl, gains):
     rows, held, ho = result["rows"], result["held"], result["heldout"]
     n_sc = sum(r["status"] == "ok" and r["condition"] == "well-conditioned" for r in rows)
-    drive = (" with the drive (the Actuator and the Sensor at their defaults, docs/spec.md section 6, between "
+    at = (f"the Actuator at mu = {result['mu'] * 1e3:g} ms, otherwise the Actuator and the Sensor at their defaults"
+          if result.get("mu") is not None else "the Actuator and the Sensor at their defaults")
+    drive = (f" with the drive ({at}, docs/spec.md section 6, between "
              "controller and plant; chattering and error of the applied torque)") if result.get("drive") else ""
     where = folder(result.get("out"))
     out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {result.get('step', cosim.STEP) * 1e3:g} ms){drive}, each with its conditioning "
