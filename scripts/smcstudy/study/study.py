@@ -286,12 +286,12 @@ def check_orchestrations(stop=cosim.STOP):
 
 
 # The sweep with the drive: fewer plants and rounds than the ideal loop's, for the main
-# job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md), at three
-# communication steps h with the Actuator's default mu, and at mu = 10 ms (the parasitic
-# table's slow actuator) at 1 ms: (h [s], mu [s] or None for the default). A sweep's cost
-# goes as 1 / h: 0.25 ms would take twice the 0.5 ms sweep.
+# job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md), at the
+# parasitic table's four communication steps h with the Actuator's default mu, and at
+# mu = 10 ms (its slow actuator) at 1 ms: (h [s], mu [s] or None for the default). A sweep's
+# cost goes as 1 / h: the 0.25 ms one is half the main job's sweep time.
 DRIVE_SWEEP = ["--mc", "16", "--budget", "24", "--rounds", "2", "--heldout", "16"]
-DRIVE_CASES = ((1e-3, None), (5e-4, None), (2e-3, None), (1e-3, 0.01))
+DRIVE_CASES = ((1e-3, None), (2.5e-4, None), (5e-4, None), (2e-3, None), (1e-3, 0.01))
 
 
 def drive_folder(step, mu=None):
