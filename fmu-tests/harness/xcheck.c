@@ -412,12 +412,15 @@ static int run(const char *fmu_dir, const char *folder, const char *model, int m
     int has_inputs = read_table(path, &in);
     Run r = {0};
     r.in = &in;
-    for (size_t i = 1; has_inputs && i < in.cols && r.n_in < 256; i++)
+    if ((has_inputs && in.cols - 1 > 256) || ref.cols - 1 > 64) { fail("more than 256 inputs or 64 outputs"); return 0; }
+    for (size_t i = 1; has_inputs && i < in.cols; i++)
         if (!lookup(&d, in.names[i], &r.in_vr[r.n_in++])) { fail("no input %s in the FMU", in.names[i]); return 0; }
-    for (size_t i = 1; i < ref.cols && r.n_out < 64; i++)
+    for (size_t i = 1; i < ref.cols; i++)
         if (!lookup(&d, ref.names[i], &r.out_vr[r.n_out++])) { fail("no variable %s in the FMU", ref.names[i]); return 0; }
     long n = lround((t1 - t0) / h);
+    if (n < 1 || n > 100000000) { fail("%ld steps from StartTime to StopTime", n); return 0; }
     r.out = malloc(sizeof(double) * (size_t)(n + 1) * (r.n_out + 1));
+    if (!r.out) { fail("out of memory for %ld rows", n + 1); return 0; }
     if (!load(fmu_dir, &d, me)) return 0;
     Callbacks cb = {logger, calloc, free, NULL, NULL};
     r.c = fmi.instantiate(model, me ? 0 : 1, d.guid, "", &cb, 0, 0);

@@ -104,9 +104,10 @@ def plant():
                 notes)
 
 
+@functools.lru_cache(maxsize=None)  # SMC's feeds its own case, the Actuator's and the Sensor's
 def recorded_loop(law, stop):
     """The study's nominal closed loop of `law` (the FMUs, fmpy master): its angles, rates
-    and torque at the communication points, the inputs of the cases below."""
+    and torque at the communication points, the inputs of the cases below (not modified)."""
     return cosim.closed_loop(law, cosim.SCENARIOS["nominal"], stop=stop, step=CONTROL_STEP)
 
 
