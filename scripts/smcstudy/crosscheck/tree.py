@@ -3,22 +3,18 @@ FMU and interface the project builds (rules 4.1, section 9.1.4 and 9.1.5), into
 DIR/fmus/2.0/{cs,me}/{linux64,win64,darwin64}/smc-fmu/<version>/<Model>/ (default
 target/cross-check). The same commit writes the same bytes (docs/conformance.md)."""
 
-import argparse
+import functools
 import pathlib
 import re
 import shutil
 import sys
 
 from smcstudy.core import cosim
+from smcstudy.core.cli import Parser
 
 OUT = cosim.ROOT / "target" / "cross-check"
 TOOL = "smc-fmu"
 PLATFORMS = ("darwin64", "linux64", "win64")  # every FMU carries all three binaries
-
-
-class Parser(argparse.ArgumentParser):
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def parse(argv):
@@ -43,6 +39,7 @@ def parse(argv):
 MODELS = ["SphericalMotor"] + list(cosim.CONTROLLERS) + ["Actuator", "Sensor"]
 
 
+@functools.lru_cache(maxsize=None)  # asked once per folder
 def version():
     text = (cosim.ROOT / "Cargo.toml").read_text()
     return re.search(r'^version = "([^"]+)"', text, re.M).group(1)

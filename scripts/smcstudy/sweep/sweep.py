@@ -15,7 +15,6 @@ reason; a task whose worker dies is rerun by Dask on another worker, and if that
 happening the sweep stops with an error: a lost worker is not a result. Wall times and
 worker addresses go to target/sweep/timings.csv."""
 
-import argparse
 import csv
 import json
 import math
@@ -27,6 +26,7 @@ import time
 import numpy as np
 
 from smcstudy.core import cosim
+from smcstudy.core.cli import Parser
 from smcstudy.core import inertia
 from smcstudy.core import metrics
 from smcstudy.engines import orchestrations
@@ -45,13 +45,6 @@ FIELDS = (["run_id", "scenario", "law", "point", "default", "mc", "plant"] + swe
           + ["Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth", "status"]
           + METRICS + TRAJECTORY)
 TEXT = ("run_id", "scenario", "law", "status", "condition")
-
-
-class Parser(argparse.ArgumentParser):
-    """Bad options end in one line on stderr (exit 2), before anything is written."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def parse(argv):
