@@ -60,20 +60,32 @@ def test_engine_loop_equals_the_master_on_its_schedule(loop_files, masters, engi
 DRIVE = {"Actuator": {}, "Sensor": {}}
 
 
-@pytest.mark.parametrize("engine", [e for e in engines.SOURCES if e.endswith("-ssp")])
+def osp_wires(path):
+    ns = {"o": osp.OSP}
+    return {tuple(x for v in c.findall("o:Variable", ns) for x in (v.get("simulator"), v.get("name")))
+            for c in ET.parse(path).getroot().iter(f"{{{osp.OSP}}}VariableConnection")}
+
+
+@pytest.mark.parametrize("engine", list(engines.SOURCES))
 @pytest.mark.parametrize("controller", cosim.CONTROLLERS)
 def test_the_drive_loop_in_an_engine_equals_the_masters_on_its_schedule(engine, controller):
-    """<controller>_drive_loop.ssp: the four FMUs wired as the master wires them; the engine's
-    loop equals the master's four-FMU Jacobi loop bit for bit, and differs from the
-    Gauss-Seidel one (the schedule is not a no-op)."""
+    """<controller>_drive_loop.ssp and <controller>_drive_loop_osp/: the four FMUs wired as
+    the master wires them; the engine's loop equals the master's four-FMU Jacobi loop bit for
+    bit, and differs from the Gauss-Seidel one (the schedule is not a no-op)."""
     orchestrations.write_ssp(controller, drive=True)
+    osp.write_osp(controller, drive=True)
+    models = ("SphericalMotor", controller, "Sensor", "Actuator")
     with zipfile.ZipFile(orchestrations.ssp_path(controller, drive=True)) as z:
         ssd = ET.fromstring(z.read("SystemStructure.ssd"))
-        for model in ("SphericalMotor", controller, "Sensor", "Actuator"):
+        for model in models:
             assert z.read(f"resources/{model}.fmu") == cosim.fmu(model).read_bytes()
+    for model in models:
+        assert (osp.folder(controller, True) / f"{model}.fmu").read_bytes() == cosim.fmu(model).read_bytes()
     wires = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
              for c in ssd.iter(f"{{{orchestrations.SSD}}}Connection")}
     assert wires == set(orchestrations.DRIVE_WIRES)
+    for scenario in cosim.SCENARIOS:
+        assert osp_wires(osp.config_path(controller, scenario, True)) == wires
     for scenario in ("nominal", "uncertain"):
         r = engines.run(engine, controller, scenario, drive=True)
         ref = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], scheme="jacobi-exchanged",
@@ -100,9 +112,7 @@ def test_osp_and_ssp_describe_the_same_loop(loop_files, controller):
     ns = {"o": osp.OSP}
     for s in cosim.SCENARIOS:
         root = ET.parse(osp.config_path(controller, s)).getroot()
-        wires = {tuple(x for v in c.findall("o:Variable", ns) for x in (v.get("simulator"), v.get("name")))
-                 for c in root.iter(f"{{{osp.OSP}}}VariableConnection")}
-        assert wires == ssp_wires
+        assert osp_wires(osp.config_path(controller, s)) == ssp_wires
         assert float(root.find("o:BaseStepSize", ns).text) == cosim.STEP
         # Each value in its variable's own type: Real, or Integer (disturbance_kind).
         typed = {"Real": float, "Integer": int}

@@ -166,25 +166,37 @@ def wine_path(p):
     return "Z:" + str(p).replace("/", "\\")
 
 
-def config(controller, scenario, platform, fmi=2):
+def ports(names, fmi):
+    """FMI 2.0: the scalars as named; FMI 3.0: the arrays they belong to."""
+    return names if fmi == 2 else list(dict.fromkeys(n.split("[")[0] for n in names))
+
+
+def config(controller, scenario, platform, fmi=2, drive=False):
+    """The C importer's config file; `drive`: with the Sensor and the Actuator (their start
+    values) in the loop."""
     windows = platform == "win64"
-    dirs = {n: unpack(n, fmi) for n in ("SphericalMotor", controller)}
+    models = ("SphericalMotor", controller) + (("Sensor", "Actuator") if drive else ())
+    dirs = {n: unpack(n, fmi) for n in models}
     lib = {n: (d / "binaries" / FOLDERS[fmi, platform] / (n + (".dll" if windows else ".so")))
            for n, d in dirs.items()}
     mds = {n: read_model_description(str(fmu_file(n, fmi))) for n in dirs}
     vr = {n: {v.name: v.valueReference for v in md.modelVariables} for n, md in mds.items()}
     path = (lambda p: wine_path(p)) if windows else str
     # FMI 2.0: the scalars q[1] .. dq[3]; FMI 3.0: the arrays q and dq.
-    meas = ([f"q[{i}]" for i in (1, 2, 3)] + [f"dq[{i}]" for i in (1, 2, 3)]) if fmi == 2 else ["q", "dq"]
-    tau = [f"tau[{i}]" for i in (1, 2, 3)] if fmi == 2 else ["tau"]
+    meas = ports(cosim.Q + cosim.DQ, fmi)
+    tau = ports(cosim.TAU, fmi)
     p, c = vr["SphericalMotor"], vr[controller]
     listed = lambda key, m, names: f"{key} {len(names)} " + " ".join(str(m[n]) for n in names)
     lines = [f"plant {path(lib['SphericalMotor'])} {mds['SphericalMotor'].guid}",
              f"controller {path(lib[controller])} {mds[controller].guid}",
              listed("plant_out", p, meas), listed("plant_in", p, tau), listed("controller_in", c, meas),
              listed("controller_out", c, tau), "steps 8000", "step 0.001"]
+    for n in models[2:]:
+        ins, outs = cosim.PARASITIC_PORTS[n]
+        lines += [f"{n.lower()} {path(lib[n])} {mds[n].guid}", listed(f"{n.lower()}_in", vr[n], ports(ins, fmi)),
+                  listed(f"{n.lower()}_out", vr[n], ports(outs, fmi))]
     lines += [f"plant_param {p[k]} {v!r}" for k, v in SCENARIOS[scenario].items()]
-    f = WORK / f"{controller}_{scenario}_{platform}_fmi{fmi}.cfg"
+    f = WORK / f"{controller}_{scenario}_{platform}_fmi{fmi}{'_drive' if drive else ''}.cfg"
     f.write_text("\n".join(lines) + "\n")
     return f
 
@@ -199,7 +211,8 @@ def wine():
 @pytest.fixture(scope="module", autouse=True)
 def fresh_difference_files():
     """Each run writes its own difference files (they are appended to per case)."""
-    for name in ("wine-vs-linux", "fmi3-wine-vs-linux", "fmi3-aarch64-vs-x86_64"):
+    for name in ("wine-vs-linux", "fmi3-wine-vs-linux", "fmi3-aarch64-vs-x86_64", "drive-wine-vs-linux",
+                 "drive-fmi3-wine-vs-linux"):
         (WORK / f"{name}.txt").unlink(missing_ok=True)
 
 
@@ -214,10 +227,10 @@ def run_importer(platform, fmi, cfg, out):
                           timeout=900)
 
 
-def run_loop(controller, scenario, platform, fmi):
-    """The C importer's closed loop for `platform`; its trace."""
-    cfg = config(controller, scenario, platform, fmi)
-    out = WORK / f"{controller}_{scenario}_{platform}_fmi{fmi}.txt"
+def run_loop(controller, scenario, platform, fmi, drive=False):
+    """The C importer's closed loop for `platform` (with the drive's FMUs); its trace."""
+    cfg = config(controller, scenario, platform, fmi, drive)
+    out = cfg.with_suffix(".txt")
     r = run_importer(platform, fmi, cfg, out)
     assert r.returncode == 0, (platform, fmi, r.stdout, r.stderr)
     assert "closed loop, states and handles: ok" in r.stdout, (platform, fmi, r.stdout)
@@ -262,3 +275,17 @@ def test_fmi2_and_fmi3_c_loops_are_identical():
     """The C importer gives the same trace through either FMI version's API."""
     for c in CONTROLLERS:
         assert np.array_equal(run_loop(c, "uncertain", "linux64", 2), run_loop(c, "uncertain", "linux64", 3)), c
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_the_c_importers_loop_with_the_drive_is_the_masters_and_win64_equals_linux64(controller, fmi):
+    """controller -> Actuator -> plant -> Sensor -> controller in the C importer: the master's
+    four-FMU Gauss-Seidel loop bit for bit on linux64 (the same libraries, the same calls),
+    and the win64 build under Wine as close to it as the two-FMU loops are."""
+    a = run_loop(controller, "uncertain", "linux64", fmi, drive=True)
+    m = cosim.closed_loop(controller, SCENARIOS["uncertain"], fmi=fmi, parasitics={"Actuator": {}, "Sensor": {}})
+    assert np.array_equal(a[:, 1:4], m["q"]) and np.array_equal(a[:, 4:], m["tau"])
+    assert not np.array_equal(a, run_loop(controller, "uncertain", "linux64", fmi))  # the drive is in the loop
+    b = run_loop(controller, "uncertain", "win64", fmi, drive=True)
+    compare(a, b, "drive-wine-vs-linux" if fmi == 2 else "drive-fmi3-wine-vs-linux", controller, "uncertain")

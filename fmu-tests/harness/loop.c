@@ -9,6 +9,10 @@
  *   plant LIBRARY GUID | controller LIBRARY GUID | plant_out N VR*N (q, dq) |
  *   plant_in N VR*N (tau) | controller_in N VR*N (q, dq) | controller_out N VR*N (tau) |
  *   plant_param VR VALUE | steps N | step H
+ * and, for the loop with the drive (controller -> Actuator -> plant -> Sensor -> controller,
+ * at their start values): sensor LIBRARY GUID | sensor_in N VR*N (q, dq) |
+ *   sensor_out N VR*N (q_meas, dq_meas) | actuator LIBRARY GUID | actuator_in N VR*N
+ *   (tau_cmd) | actuator_out N VR*N (tau); either one alone sits in the loop by itself.
  * TRACE: one line per communication point: t, q[1..3] (plant), tau[1..3] (controller),
  * kept in memory during the loop and written after it, so that the loop's time printed on
  * stdout ("loop: X ns per communication step") is that of the FMI calls alone.
@@ -246,6 +250,23 @@ static void check_states_and_handles(Fmu *f, const Vrs *out, double t, double h,
     f->release(old); /* double free: a no-op */
 }
 
+/* One of the drive's FMUs (Sensor, Actuator) between two others: the value it passes on. */
+typedef struct {
+    Fmu f;
+    Vrs in, out;
+    char lib[4096], guid[128];
+} Link;
+
+/* x through the link (its inputs set, its outputs read into y); with no link y = x. */
+static void pass(Link *l, double *x, double *y, size_t n) {
+    if (!l->lib[0]) {
+        memcpy(y, x, sizeof(double) * n);
+        return;
+    }
+    check(set(&l->f, &l->in, x), "set (drive)");
+    check(get(&l->f, &l->out, y), "get (drive)");
+}
+
 /* "N VR_1 .. VR_N" of a key standing for `values` values. */
 static void read_vrs(FILE *in, Vrs *v, size_t values) {
     if (fscanf(in, "%zu", &v->n_vr) != 1 || v->n_vr > 16) exit(3);
@@ -266,6 +287,7 @@ int main(int argc, char **argv) {
     double param_value[16], h = 1e-3;
     int n_params = 0;
     long steps = 0;
+    Link sensor = {0}, actuator = {0};
     while (fscanf(in, "%63s", key) == 1) {
         if (!strcmp(key, "plant")) { if (fscanf(in, "%4095s %127s", plant_lib, plant_guid) != 2) return 3; }
         else if (!strcmp(key, "controller")) { if (fscanf(in, "%4095s %127s", ctrl_lib, ctrl_guid) != 2) return 3; }
@@ -278,6 +300,12 @@ int main(int argc, char **argv) {
             if (fscanf(in, "%u %lf", &params[n_params].vr[0], &param_value[n_params]) != 2) return 3;
             n_params++;
         }
+        else if (!strcmp(key, "sensor")) { if (fscanf(in, "%4095s %127s", sensor.lib, sensor.guid) != 2) return 3; }
+        else if (!strcmp(key, "actuator")) { if (fscanf(in, "%4095s %127s", actuator.lib, actuator.guid) != 2) return 3; }
+        else if (!strcmp(key, "sensor_in")) read_vrs(in, &sensor.in, 6);
+        else if (!strcmp(key, "sensor_out")) read_vrs(in, &sensor.out, 6);
+        else if (!strcmp(key, "actuator_in")) read_vrs(in, &actuator.in, 3);
+        else if (!strcmp(key, "actuator_out")) read_vrs(in, &actuator.out, 3);
         else if (!strcmp(key, "steps")) { if (fscanf(in, "%ld", &steps) != 1) return 3; }
         else if (!strcmp(key, "step")) { if (fscanf(in, "%lf", &h) != 1) return 3; }
         else { fprintf(stderr, "unknown key %s\n", key); return 3; }
@@ -292,6 +320,12 @@ int main(int argc, char **argv) {
     Fmu plant, ctrl;
     load(&plant, plant_lib, plant_guid, "plant", cb);
     load(&ctrl, ctrl_lib, ctrl_guid, "controller", cb);
+    Link *links[2] = {&sensor, &actuator};
+    for (int i = 0; i < 2; i++)
+        if (links[i]->lib[0]) {
+            load(&links[i]->f, links[i]->lib, links[i]->guid, i ? "actuator" : "sensor", cb);
+            check(links[i]->f.exit_init(links[i]->f.c), "ExitInitializationMode (drive)");
+        }
     for (int i = 0; i < n_params; i++)
         check(set(&plant, &params[i], &param_value[i]), "set parameter");
     check(plant.exit_init(plant.c), "ExitInitializationMode (plant)");
@@ -302,17 +336,21 @@ int main(int argc, char **argv) {
     long rows = 0;
     double started = now_ns();
     for (long k = 0; k <= steps; k++) {
-        double t = k * h, *y = trace + 7 * k + 1, *u = y + 3, q_dq[6];
+        double t = k * h, *y = trace + 7 * k + 1, *u = y + 3, q_dq[6], meas[6], applied[3];
         check(get(&plant, &p_out, q_dq), "get (plant)");
-        check(set(&ctrl, &c_in, q_dq), "set (controller)");
+        pass(&sensor, q_dq, meas, 6);
+        check(set(&ctrl, &c_in, meas), "set (controller)");
         check(get(&ctrl, &c_out, u), "get (controller)");
+        pass(&actuator, u, applied, 3);
         trace[7 * k] = t;
         memcpy(y, q_dq, sizeof(double) * 3);
         rows = k + 1;
         if (k < steps) {
-            check(set(&plant, &p_in, u), "set (plant)");
+            check(set(&plant, &p_in, applied), "set (plant)");
             check(step(&plant, plant.c, t, h), "DoStep (plant)");
             check(step(&ctrl, ctrl.c, t, h), "DoStep (controller)");
+            for (int i = 0; i < 2; i++)
+                if (links[i]->lib[0]) check(step(&links[i]->f, links[i]->f.c, t, h), "DoStep (drive)");
         }
         if (failures) break;
     }
@@ -328,6 +366,11 @@ int main(int argc, char **argv) {
     free(trace);
     check(ctrl.terminate(ctrl.c), "Terminate (controller)");
     ctrl.release(ctrl.c);
+    for (int i = 0; i < 2; i++)
+        if (links[i]->lib[0]) {
+            check(links[i]->f.terminate(links[i]->f.c), "Terminate (drive)");
+            links[i]->f.release(links[i]->f.c);
+        }
     check_states_and_handles(&plant, &p_out, steps * h, h, cb, ctrl_guid);
     if (!failures) printf("closed loop, states and handles: ok\n");
     return failures ? 1 : 0;

@@ -57,18 +57,18 @@ def run(gauss_seidel, say=print):
 
 
 DRIVE = {"Actuator": {}, "Sensor": {}}  # both at their defaults (docs/spec.md section 6)
-SSP_ENGINES = [e for e in engines.SOURCES if e.endswith("-ssp")]
 
 
 def drive_run(say=print):
     """The loop with the Actuator and the Sensor, every controller x scenario, from
-    <controller>_drive_loop.ssp in the SSP engines: one row per engine and controller, the
-    largest differences to the master on the engine's schedule and to the study's
-    Gauss-Seidel loop with the same drive."""
+    <controller>_drive_loop_osp/ and <controller>_drive_loop.ssp in every engine: one row
+    per engine and controller, the largest differences to the master on the engine's
+    schedule and to the study's Gauss-Seidel loop with the same drive."""
     rows = []
     for c in cosim.CONTROLLERS:
         orchestrations.write_ssp(c, drive=True)
-        for e in SSP_ENGINES:
+        osp.write_osp(c, drive=True)
+        for e in engines.SOURCES:
             row = {"engine": engines.SOURCES[e], "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0}
             for s in cosim.SCENARIOS:
                 r = engines.run(e, c, s, drive=True)
@@ -86,7 +86,8 @@ def drive_run(say=print):
 
 
 def drive_lines(rows):
-    out = ["With the drive: the same in the SSP engines from `<controller>_drive_loop.ssp` (controller -> Actuator "
+    out = ["With the drive: the same in every engine from `<controller>_drive_loop_osp/<scenario>/OspSystemStructure.xml`"
+           " and `<controller>_drive_loop.ssp` (controller -> Actuator "
            "-> plant -> Sensor -> controller, both at their defaults), against the master's four-FMU loop "
            "(`cosim.closed_loop(..., parasitics=...)`) on the engine's schedule and on the study's Gauss-Seidel one.",
            "", "| engine | controller | vs master on the engine's schedule: q [rad], torque [N.m] | "

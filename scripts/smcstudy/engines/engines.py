@@ -50,11 +50,9 @@ def _libcosim_execution(controller, scenario, source, step, log_level, drive=Fal
     # Its default level prints every FMU message (it instantiates them with loggingOn).
     log_output_level(getattr(CosimLogLevel, log_level.upper()))
     if source == "osp":
-        if drive:
-            raise ValueError("the loop with the drive has an SSP file, not OSP files")
         if step != STEP:
             raise ValueError(f"the OSP files step at {STEP} s, not {step} s")
-        return CosimExecution.from_osp_config_file(str(osp.config_path(controller, scenario)))
+        return CosimExecution.from_osp_config_file(str(osp.config_path(controller, scenario, drive)))
     if step != ssp_step(controller, drive):
         raise ValueError(f"the SSP file steps at {ssp_step(controller, drive)} s, not {step} s")
     ex = CosimExecution.from_ssp_file(str(ssp_path(controller, drive)))
@@ -192,7 +190,7 @@ def _ecos_loop(ecospy, controller, scenario, n, step, record, drive=False):
 def run(engine, controller, scenario="nominal", stop=STOP, step=STEP, record=True, log_level="warning", drive=False):
     """One closed loop in `engine` (a key of SOURCES). log_level: the engine's own
     (trace, debug, info, warning, error). drive: the loop with the Actuator and the Sensor
-    (<controller>_drive_loop.ssp; SSP engines only)."""
+    (<controller>_drive_loop.ssp, <controller>_drive_loop_osp/)."""
     if engine in ("libcosim-osp", "libcosim-ssp"):
         return run_libcosim(controller, scenario, engine.split("-")[1], stop, step, record, log_level, drive)
     if engine == "ecos-ssp":
@@ -208,10 +206,8 @@ def main(argv):
     p.add_argument("scenario", choices=list(SCENARIOS))
     p.add_argument("--stop", type=float, default=STOP)
     p.add_argument("--log-level", default="warning")
-    p.add_argument("--drive", action="store_true", help="the loop with the Actuator and the Sensor (SSP engines)")
+    p.add_argument("--drive", action="store_true", help="the loop with the Actuator and the Sensor")
     a = p.parse_args(argv)
-    if a.drive and not a.engine.endswith("-ssp"):
-        p.error("--drive: the loop with the drive has an SSP file only (libcosim-ssp, ecos-ssp)")
     r = run(a.engine, a.controller, a.scenario, stop=a.stop, log_level=a.log_level, drive=a.drive)
     print(f"{SOURCES[a.engine]}: {a.controller} {a.scenario}, {a.stop:g} s in {r['wall']:.3f} s; "
           f"q at the end {r['q'][-1].tolist()}", flush=True)

@@ -4,24 +4,32 @@ format of libcosim, the Open Simulation Platform's engine), per controller and s
 target/fmu/<controller>_loop_osp/ holds copies of both FMUs and one folder per scenario,
 <scenario>/OspSystemStructure.xml, which names the FMUs by relative path (../*.fmu): the
 folder can be moved as a whole, and a scenario is chosen by the folder (or file) given to
-libcosim. Wiring and step size are those of the SSP files (orchestrations.WIRES, STEP)."""
+libcosim. Wiring and step size are those of the SSP files (orchestrations.WIRES, STEP).
+With the drive, <controller>_drive_loop_osp/ also holds the Sensor and the Actuator at their
+defaults, wired as <controller>_drive_loop.ssp (orchestrations.DRIVE_WIRES)."""
 
 import shutil
 import xml.etree.ElementTree as ET
 
 from smcstudy.core.cosim import FMU_DIR, SCENARIOS, STEP, fmu, scenario_parameters
-from smcstudy.engines.orchestrations import WIRES
+from smcstudy.engines.orchestrations import DRIVE_WIRES, WIRES
 
 OSP = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 ET.register_namespace("", OSP)
 
 
-def folder(controller):
-    return FMU_DIR / f"{controller}_loop_osp"
+def folder(controller, drive=False):
+    return FMU_DIR / f"{controller}_{'drive_' if drive else ''}loop_osp"
 
 
-def config_path(controller, scenario):
-    return folder(controller) / scenario / "OspSystemStructure.xml"
+def config_path(controller, scenario, drive=False):
+    return folder(controller, drive) / scenario / "OspSystemStructure.xml"
+
+
+def members(controller, drive=False):
+    """(simulator name, model) of the loop, in the SSP files' component order."""
+    return [("plant", "SphericalMotor"), ("controller", controller)] \
+        + ([("sensor", "Sensor"), ("actuator", "Actuator")] if drive else [])
 
 
 def _el(parent, tag, text=None, **attrs):
@@ -31,7 +39,7 @@ def _el(parent, tag, text=None, **attrs):
     return e
 
 
-def _structure(controller, scenario):
+def _structure(controller, scenario, drive):
     root = ET.Element(f"{{{OSP}}}OspSystemStructure", version="0.1")
     _el(root, "StartTime", "0.0")
     _el(root, "BaseStepSize", repr(STEP))
@@ -42,9 +50,10 @@ def _structure(controller, scenario):
     for name, value in scenario_parameters(scenario).items():
         kind = "Integer" if isinstance(value, int) else "Real"
         _el(_el(values, "InitialValue", variable=name), kind, value=repr(value))
-    _el(sims, "Simulator", name="controller", source=f"../{controller}.fmu", stepSize=repr(STEP))
+    for name, model in members(controller, drive)[1:]:
+        _el(sims, "Simulator", name=name, source=f"../{model}.fmu", stepSize=repr(STEP))
     conns = _el(root, "Connections")
-    for a, ca, b, cb in WIRES:
+    for a, ca, b, cb in DRIVE_WIRES if drive else WIRES:
         c = _el(conns, "VariableConnection")
         _el(c, "Variable", simulator=a, name=ca)
         _el(c, "Variable", simulator=b, name=cb)
@@ -52,17 +61,17 @@ def _structure(controller, scenario):
     return ET.tostring(root, xml_declaration=True, encoding="UTF-8")
 
 
-def write_osp(controller):
+def write_osp(controller, drive=False):
     """Writes the controller's OSP folder; returns {scenario: path of its config file}."""
-    d = folder(controller)
+    d = folder(controller, drive)
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
-    for name in ("SphericalMotor", controller):
-        shutil.copyfile(fmu(name), d / f"{name}.fmu")
+    for _, model in members(controller, drive):
+        shutil.copyfile(fmu(model), d / f"{model}.fmu")
     out = {}
     for scenario in SCENARIOS:
-        path = config_path(controller, scenario)
+        path = config_path(controller, scenario, drive)
         path.parent.mkdir()
-        path.write_bytes(_structure(controller, scenario) + b"\n")
+        path.write_bytes(_structure(controller, scenario, drive) + b"\n")
         out[scenario] = path
     return out
