@@ -163,7 +163,7 @@ def test_committed_dominances_keep_to_their_rule():
     each median inside its fixed-choice interval."""
     seen = 0
     files = sorted((cosim.ROOT / "results").glob("sweep*/dominance.csv"))
-    assert len(files) == 6, files  # the ideal loop's sweep and study.DRIVE_CASES' five
+    assert len(files) == 8, files  # the ideal loop's sweep and study.DRIVE_CASES' seven
     for path in files:
         with open(path, newline="") as f:
             rows = list(csv.DictReader(f))

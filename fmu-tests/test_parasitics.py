@@ -221,21 +221,22 @@ def test_the_yardstick_takes_the_same_drive():
     assert not np.array_equal(drive["q"], plain["q"])
 
 
-@pytest.mark.parametrize("step,mu", [(5e-4, None), (2e-3, None), (1e-3, 0.01)])
-def test_a_drive_container_at_another_step_or_mu_is_the_masters_loop_there(step, mu):
-    """The drive sweeps at h = 0.5 and 2 ms and at mu = 10 ms (study.DRIVE_CASES) run
-    containers whose components step once per communication step, with the Actuator's mu set
-    through the container: the master's loop at that h and mu bit for bit (a container
+@pytest.mark.parametrize("step,actuator", [(5e-4, {}), (2e-3, {}), (1e-3, {"mu": 0.01}), (1e-3, {"delay": 1e-3}),
+                                           (2e-3, {"mu": 0.005, "delay": 2e-3})])
+def test_a_drive_container_at_another_step_or_actuator_is_the_masters_loop_there(step, actuator):
+    """The drive sweeps at h = 0.5 and 2 ms, at mu = 10 ms and with a delay (study.DRIVE_CASES)
+    run containers whose components step once per communication step, with the Actuator's mu
+    and delay set through the container: the master's loop there bit for bit (a container
     stepping its components at 1 ms inside a 2 ms step would not be)."""
     from fmpy import simulate_fmu
     from smcstudy.core import cosim
     from smcstudy.engines import orchestrations
-    path = orchestrations.build_container("SuperTwistingSMC", drive=True, step=step, mu=mu)
+    path = orchestrations.build_container("SuperTwistingSMC", drive=True, step=step, actuator=actuator)
     assert validate_fmu(str(path)) == [] and path.parent != orchestrations.FMU_DIR
     r = simulate_fmu(str(path), stop_time=0.5, step_size=step, output_interval=step, output=[
         "plant.q[1]", "plant.q[2]", "plant.q[3]", "actuator.tau[1]", "actuator.tau[2]", "actuator.tau[3]"])
     m = cosim.closed_loop("SuperTwistingSMC", cosim.SCENARIOS["nominal"], stop=0.5, step=step,
-                          parasitics={"Actuator": {} if mu is None else {"mu": mu}, "Sensor": {}})
+                          parasitics={"Actuator": actuator, "Sensor": {}})
     assert np.array_equal(r["time"], m["time"])
     for i in range(3):
         assert np.array_equal(r[f"plant.q[{i + 1}]"], m["q"][:, i])

@@ -21,6 +21,7 @@ from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescrip
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssv
 
+from smcstudy.core import drive as drive_variant
 from smcstudy.core.cosim import FMU_DIR, PARASITIC_PORTS, SCENARIOS, STEP, STOP, fmu, scenario_parameters
 from smcstudy.core.slave import vec
 
@@ -147,13 +148,13 @@ def run_ssp(controller, scenario="nominal", stop=STOP, step=STEP):
     return r["time"], q, tau
 
 
-def container_path(controller, drive=False, step=STEP, mu=None):
-    """target/fmu/ at the study's step and the Actuator's default mu; the sweep's own
+def container_path(controller, drive=False, step=STEP, actuator=None):
+    """target/fmu/ at the study's step and the Actuator's defaults; the sweep's own
     otherwise (target/sweep/containers/)."""
     stem = f"{controller}_{'drive_' if drive else ''}loop"
-    if step == STEP and mu is None:
+    if step == STEP and not actuator:
         return FMU_DIR / f"{stem}_container.fmu"
-    tag = (f"_h{step * 1e3:g}ms" if step != STEP else "") + (f"_mu{mu * 1e3:g}ms" if mu is not None else "")
+    tag = (f"_h{step * 1e3:g}ms" if step != STEP else "") + drive_variant.tag(actuator or {})
     return FMU_DIR.parent / "sweep" / "containers" / f"{stem}{tag}_container.fmu"
 
 
@@ -165,11 +166,11 @@ def _as_float64(v):
     return c
 
 
-def build_container(controller, drive=False, step=STEP, mu=None):
+def build_container(controller, drive=False, step=STEP, actuator=None):
     """target/fmu/<controller>_loop_container.fmu: plant and controller inside one FMI 2.0
-    Co-Simulation FMU, stepped at 1 ms (at `step` if given; with the drive and `mu`, the
-    Actuator's time constant mu [s], exposed as actuator.mu with that start value: both then
-    in container_path's folder). It exposes the plant's parameters Ia, Ic,
+    Co-Simulation FMU, stepped at 1 ms (at `step` if given; with the drive and `actuator`,
+    {name: value} of drive_variant.SETTABLE, each exposed as actuator.<name> with that start
+    value: both then in container_path's folder). It exposes the plant's parameters Ia, Ic,
     disturbance_std, disturbance_seed, disturbance_kind, disturbance_bandwidth and the initial
     angles q0 (plant.*: the sweep's conditioning probe moves q0), every Real parameter of the controller
     (controller.*: its gains), the loop's signals, and the controller's outputs. `drive`:
@@ -180,9 +181,10 @@ def build_container(controller, drive=False, step=STEP, mu=None):
     mds = {r: read_model_description(str(fmu(n))) for r, n in zip(roles, names)}
     comps = {r: (Component(name=r, filename=fmu(n), modelDescription=mds[r]),
                  {v.name: v for v in mds[r].modelVariables}) for r, n in zip(roles, names)}
-    if mu is not None and not drive:
-        raise ValueError("mu is the Actuator's: only with the drive")
-    stem = container_path(controller, drive, step, mu).stem.removesuffix("_container")
+    actuator = drive_variant.overrides(actuator or {})
+    if actuator and not drive:
+        raise ValueError(f"{', '.join(actuator)}: the Actuator's, only with the drive")
+    stem = container_path(controller, drive, step, actuator).stem.removesuffix("_container")
     token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"smc-fmu/{stem}_container")) + "}"
     md = ModelDescription(fmiVersion="2.0", modelName=stem, instantiationToken=token,
                           description=f"SphericalMotor closed loop with {controller}"
@@ -227,8 +229,8 @@ def build_container(controller, drive=False, step=STEP, mu=None):
     if drive:
         for n in vec("tau"):
             expose("actuator", n)
-    if mu is not None:
-        expose("actuator", "mu", repr(mu))  # the runtime sets it at instantiation
+    for name, value in actuator.items():
+        expose("actuator", name, repr(value))  # the runtime sets it at instantiation
     # Plant -> controller first: the runtime applies connections in order after each step,
     # so the controller's torque is read after its inputs are fresh (Gauss-Seidel).
     connections = [Connection(startElement=comps[a][0], startConnectors=[_as_float64(comps[a][1][ca])],
@@ -236,7 +238,7 @@ def build_container(controller, drive=False, step=STEP, mu=None):
                    for a, ca, b, cb in (DRIVE_WIRES if drive else WIRES)]
     config = Configuration(parallelDoStep=False, modelDescription=md, components=[c for c, _ in comps.values()],
                            connections=connections, variableMappings=mappings)
-    path = container_path(controller, drive, step, mu)
+    path = container_path(controller, drive, step, actuator)
     path.parent.mkdir(parents=True, exist_ok=True)
     unzip = pathlib.Path(tempfile.mkdtemp())
     try:

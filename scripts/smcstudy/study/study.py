@@ -22,7 +22,9 @@ import numpy as np  # noqa: E402
 from smcstudy.chatter import parasitic  # noqa: E402
 from smcstudy.chatter import prediction  # noqa: E402
 from smcstudy.study import computed_torque  # noqa: E402
+from smcstudy.study import drive_answer  # noqa: E402
 from smcstudy.core import conditioning  # noqa: E402
+from smcstudy.core import drive as drive_variant  # noqa: E402
 from smcstudy.core import cosim  # noqa: E402
 from smcstudy.core import models  # noqa: E402
 from smcstudy.engines import engine_study  # noqa: E402
@@ -287,36 +289,45 @@ def check_orchestrations(stop=cosim.STOP):
 
 # The sweep with the drive: fewer plants and rounds than the ideal loop's, for the main
 # job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md), at the
-# parasitic table's four communication steps h with the Actuator's default mu, and at
-# mu = 10 ms (its slow actuator) at 1 ms: (h [s], mu [s] or None for the default). A sweep's
-# cost goes as 1 / h: the 0.25 ms one is half the main job's sweep time.
+# parasitic table's four communication steps h with the Actuator's defaults, and at 1 ms
+# with mu = 5 and 10 ms (between the default 2 ms and the slow actuator) and with one sample
+# of computation delay: (h [s], the Actuator's parameters set away from their defaults). A
+# sweep's cost goes as 1 / h: the 0.25 ms one is half the main job's sweep time.
 DRIVE_SWEEP = ["--mc", "16", "--budget", "24", "--rounds", "2", "--heldout", "16"]
-DRIVE_CASES = ((1e-3, None), (2.5e-4, None), (5e-4, None), (2e-3, None), (1e-3, 0.01))
+DRIVE_CASES = ((1e-3, {}), (2.5e-4, {}), (5e-4, {}), (2e-3, {}), (1e-3, {"mu": 0.005}), (1e-3, {"mu": 0.01}),
+               (1e-3, {"delay": 1e-3}))
 
 
-def drive_folder(step, mu=None):
-    """results/<this>: sweep-drive at the study's h and the default mu, else tagged by both."""
+def drive_folder(step, actuator):
+    """results/<this>: sweep-drive at the study's h and the Actuator's defaults, else tagged."""
     return ("sweep-drive" + (f"-h{step * 1e3:g}ms" if step != cosim.STEP else "")
-            + (f"-mu{mu * 1e3:g}ms" if mu is not None else ""))
+            + drive_variant.tag(actuator, "-"))
 
 
-def drive_sweep_options(args, step, mu=None):
-    """The drive sweep's options at h = step (and mu): its own size and folders, the ideal sweep's cluster."""
+def drive_setting(step, actuator):
+    """'h = 1 ms, mu = 2 ms[, delay = 1 ms]': mu always (its default shown), the rest where set."""
+    return f"h = {step * 1e3:g} ms, " + drive_variant.phrase({"mu": cosim.start_values("Actuator")["mu"],
+                                                             **actuator})
+
+
+def drive_sweep_options(args, step, actuator):
+    """The drive sweep's options at h = step (and the Actuator's `actuator` parameters): its
+    own size and folders, the ideal sweep's cluster."""
     where = ["--scheduler", args.scheduler] if args.scheduler else []
     where += ["--workers", str(args.workers)] if args.workers else []
-    where += ["--mu", repr(mu)] if mu is not None else []
-    name = drive_folder(step, mu)
+    where += [x for k, v in actuator.items() for x in (f"--{k}", repr(v))]
+    name = drive_folder(step, actuator)
     return ["--fresh", "--drive", *DRIVE_SWEEP, "--step", repr(step), *where, "--out", str(RESULTS / name),
             "--work", str(sweep.WORK.parent / name.replace("sweep-", "work-"))]
 
 
-def drive_comparisons(lines, step, mu=None):
+def drive_comparisons(lines, step, actuator):
     """A drive sweep's comparisons at equal error (all scored points) for the summary."""
     start = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, all"))
     end = next(i for i, line in enumerate(lines) if line.startswith("### Comparisons at equal error, only"))
-    shown = cosim.start_values("Actuator")["mu"] if mu is None else mu
-    return [f"{summary.DRIVE_HEADING} {step * 1e3:g} ms, mu = {shown * 1e3:g} ms, at equal error (the gain sweep with "
-            f"the Actuator and Sensor in the loop, `{drive_folder(step, mu)}/summary.md`):", ""] + lines[start + 2:end]
+    return [f"{summary.DRIVE_HEADING} {drive_setting(step, actuator)}, at equal error (the gain "
+            f"sweep with the Actuator and Sensor in the loop, `{drive_folder(step, actuator)}/summary.md`):", ""] \
+        + lines[start + 2:end]
 
 
 def chatter_summary(predicted, parasitic_lines):
@@ -327,16 +338,16 @@ def chatter_summary(predicted, parasitic_lines):
              f"actuator (`prediction.md`, method in docs/chattering.md): {within[0].lower()}{within[1:]}",
              "- Every law at its default gains with the drive's parasitic dynamics (`parasitic.md`):", ""]
             + parasitic.ranking_lines(parasitic_lines)
-            + ["", "At equal error the drive's loop is compared by smaller gain sweeps (next), at (h, mu) = "
-               + ", ".join(f"({h * 1e3:g}, {(mu or cosim.start_values('Actuator')['mu']) * 1e3:g}) ms"
-                           for h, mu in DRIVE_CASES) + ", the Sensor and the rest of the Actuator at their defaults."])
+            + ["", "At equal error the drive's loop is compared by smaller gain sweeps (next), at "
+               + "; ".join(drive_setting(h, a) for h, a in DRIVE_CASES)
+               + "; the Sensor and the rest of the Actuator at their defaults."])
 
 
 def main(argv):
     """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
     # The sweep's options, checked before anything runs or is written (--help ends here).
     args = sweep.parse(["--fresh"] + list(argv))
-    drive_args = [sweep.parse(drive_sweep_options(args, h, mu)) for h, mu in DRIVE_CASES]
+    drive_args = [sweep.parse(drive_sweep_options(args, h, a)) for h, a in DRIVE_CASES]
     t0, started = time.perf_counter(), time.time()
     say("== closed loops (8 s at 1 ms)")
     runs, table = run_all()
@@ -364,10 +375,12 @@ def main(argv):
     say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/sweep.py)")
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
-    for (h, mu), a in zip(DRIVE_CASES, drive_args):
-        say(f"== the same with the drive (Actuator and Sensor) in the loop at h = {h * 1e3:g} ms"
-            + (f", mu = {mu * 1e3:g} ms" if mu else "") + ", smaller (docs/chattering.md)")
-        chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h, mu)
+    for (h, actuator), a in zip(DRIVE_CASES, drive_args):
+        say(f"== the same with the drive (Actuator and Sensor) in the loop at {drive_setting(h, actuator)}, smaller "
+            "(docs/chattering.md)")
+        chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h, actuator)
+    chatter_lines += [""] + drive_answer.lines([(drive_setting(h, actuator), a.out) for (h, actuator), a
+                                                in zip(DRIVE_CASES, drive_args)], args.out)
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
                   engine_lines, sweep_lines, chatter_lines)

@@ -10,6 +10,7 @@ import numpy as np
 from fmpy import read_model_description
 
 from smcstudy.study import computed_torque
+from smcstudy.study import drive_answer
 from smcstudy.core import cosim
 from smcstudy.core import metrics
 from smcstudy.reports import readme
@@ -248,37 +249,53 @@ def claims(runs, table, sweep, ksweep, fuzzy_eq, target):
 
 
 # The line that opens each drive sweep's block in the summary (study.drive_comparisons).
-DRIVE_HEADING = "With the drive at h ="
+DRIVE_HEADING = "With the drive at"
 
 
 def drive_blocks(chatter):
-    """Each drive sweep's lines in the summary: [(mu in ms, h in ms, its folder, its lines)]."""
+    """Each drive sweep's lines in the summary: [(mu, delay, h (all in ms), its setting as
+    written, its folder, its lines)]."""
     blocks = []
     for line in chatter:
-        m = re.match(re.escape(DRIVE_HEADING) + r" ([\d.]+) ms, mu = ([\d.]+) ms, .*`([\w.-]+)/summary\.md`", line)
+        m = re.match(re.escape(DRIVE_HEADING) + r" (h = ([\d.]+) ms, mu = ([\d.]+) ms(?:, delay = ([\d.]+) ms)?), "
+                     r".*`([\w.-]+)/summary\.md`", line)
         if m:
-            blocks.append((float(m.group(2)), float(m.group(1)), m.group(3), []))
+            setting, h, mu, delay, folder = m.groups()
+            blocks.append((float(mu), float(delay or 0), float(h), setting, folder, []))
         elif blocks:
-            blocks[-1][3].append(line)
+            blocks[-1][-1].append(line)
     return blocks
+
+
+def against_ideal(chatter):
+    """The parasitic table's '<case> against the ideal loop: <finding>' lines, one per
+    finding (the cases that share it joined)."""
+    found = {}
+    for line in chatter:
+        m = re.match(r"- (.*) against the ideal loop: (.*)", line)
+        if m:
+            found.setdefault(m.group(2), []).append(m.group(1))
+    return [f"- {'; '.join(cases)} against the ideal loop: {finding}" for finding, cases in found.items()]
 
 
 def front_page(chatter):
     """README's share of the parasitic-dynamics section: the prediction's score, where the
-    drive changes the default-gain order, and what each drive sweep resolves on held-out plants."""
-    changes = [line for line in chatter if line.startswith("- ") and "against the ideal loop" in line]
+    drive changes the default-gain order, what each drive sweep resolves on held-out plants,
+    and the answer across them (drive_answer)."""
+    changes = against_ideal(chatter)
+    answer = [line for line in chatter if line.startswith(drive_answer.HEADS)]
     drive = []
-    for mu, h, folder, lines in sorted(drive_blocks(chatter)):
+    for *_, setting, folder, lines in sorted(drive_blocks(chatter)):
         equal = next((ln for ln in lines if re.match(r"- \d+ of \d+ comparisons resolve", ln)), None)
         dom = next((ln for ln in lines if ln.startswith("- Dominance resolved on the held-out plants")), None)
         none = next((ln for ln in lines if ln.startswith("- No front here")), None)
         if equal:
             n, m = re.match(r"- (\d+) of (\d+)", equal).groups()
-            drive.append(f"- The gain sweep with the drive at h = {h:g} ms, mu = {mu:g} ms (`results/{folder}/summary.md`): "
+            drive.append(f"- The gain sweep with the drive at {setting} (`results/{folder}/summary.md`): "
                          f"{n} of {m} comparisons at equal error resolve"
                          + (f"; where fronts share no error level, {dom[2].lower()}{dom[3:].rstrip('.')}" if dom else "")
                          + (f"; {none[2].lower()}{none[3:]}" if none else "."))
-    return chatter[:1] + changes + drive + [
+    return chatter[:1] + changes + drive + answer + [
         "- Tables: `results/prediction.md`, `results/parasitic.md`; all of it in `results/summary.md`."]
 
 

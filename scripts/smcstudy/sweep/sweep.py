@@ -27,6 +27,7 @@ import numpy as np
 
 from smcstudy.core import cosim
 from smcstudy.core.cli import Parser
+from smcstudy.core import drive as drive_variant
 from smcstudy.core import inertia
 from smcstudy.core import metrics
 from smcstudy.engines import orchestrations
@@ -70,10 +71,15 @@ def parse(argv):
                         f"steps in the {cosim.STOP:g} s run, 1e-4 to 1e-2)")
     p.add_argument("--mu", type=float, default=None,
                    help="with --drive: the Actuator's time constant mu [s] (default: its start value, docs/spec.md)")
+    p.add_argument("--delay", type=float, default=None,
+                   help="with --drive: the Actuator's pure delay [s] (default: its start value, docs/spec.md)")
     p.add_argument("--no-report", action="store_true")
     a = p.parse_args(argv)
     if a.mu is not None and (not a.drive or not 0 < a.mu <= 1):
         p.error("--mu needs --drive and a time constant in (0, 1] s")
+    if a.delay is not None and (not a.drive or not 0 < a.delay <= 1):
+        p.error("--delay needs --drive and a delay in (0, 1] s")
+    a.actuator = drive_variant.overrides(a)
     if not 1e-4 <= a.step <= 1e-2 or abs(cosim.STOP / a.step - round(cosim.STOP / a.step)) > 1e-9:
         p.error(f"--step must be in [1e-4, 1e-2] s and divide the {cosim.STOP:g} s run into whole steps")
     if a.mc < 2:
@@ -207,12 +213,12 @@ def client_for(args):
     return Client(cluster), cluster
 
 
-def ship(client, laws, drive, step, mu):
+def ship(client, laws, drive, step, actuator):
     """Worker code and the laws' container FMUs (stepping their components at `step`, the
-    Actuator at `mu`), from this client to every worker."""
+    Actuator's `actuator` parameters set), from this client to every worker."""
     from smcstudy.sweep import sweep_worker
     client.upload_file(str(package_zip()))
-    files = {law: orchestrations.build_container(law, drive, step, mu).read_bytes() for law in laws}
+    files = {law: orchestrations.build_container(law, drive, step, actuator).read_bytes() for law in laws}
     client.register_plugin(sweep_worker.LoopFMUs(files))
 
 
@@ -278,7 +284,7 @@ class Runner:
         from distributed import progress
         if self.client is None:
             self.client, self.cluster = client_for(self.args)
-            ship(self.client, self.args.laws, self.args.drive, self.args.step, self.args.mu)
+            ship(self.client, self.args.laws, self.args.drive, self.args.step, self.args.actuator)
         t0 = time.perf_counter()
         writer = Writer(self.args.work / "runs.csv", self.done, self.args.timings)
         errors = []
@@ -429,7 +435,8 @@ def robustness(runner, laws, rows, mc_plants):
 
 
 def run(args, say=print):
-    cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds, args.drive, args.step, args.mu)
+    cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds, args.drive, args.step,
+                            args.actuator)
     cfg["heldout_plants"] = args.heldout
     done = prepare(args.work, cfg, args.fresh)
     plant = cosim.start_values("SphericalMotor")
@@ -451,7 +458,7 @@ def run(args, say=print):
     return {"rows": [r for law in args.laws for r in rows[law]], "held": held, "heldout": held_rows,
             "comparisons": comparisons, "rounds": rounds, "mc": args.mc, "budget": args.budget,
             "heldout_plants": args.heldout, "kb_limit": kb_limit(mc_plants, args.step), "laws": args.laws,
-            "drive": args.drive, "out": args.out, "step": args.step, "mu": args.mu}
+            "drive": args.drive, "out": args.out, "step": args.step, "actuator": args.actuator}
 
 
 def rewrite(src, dst, order):

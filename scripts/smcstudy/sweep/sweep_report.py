@@ -16,6 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from smcstudy.core import drive as drive_variant  # noqa: E402
 from smcstudy.core import cosim  # noqa: E402
 from smcstudy.core import inertia  # noqa: E402
 from smcstudy.core import models  # noqa: E402
@@ -474,8 +475,9 @@ def folder(out):
 def lines(result, pts, fronts, knees, laws, flags, fl, gains):
     rows, held, ho = result["rows"], result["held"], result["heldout"]
     n_sc = sum(r["status"] == "ok" and r["condition"] == "well-conditioned" for r in rows)
-    at = (f"the Actuator at mu = {result['mu'] * 1e3:g} ms, otherwise the Actuator and the Sensor at their defaults"
-          if result.get("mu") is not None else "the Actuator and the Sensor at their defaults")
+    changed = drive_variant.phrase(result.get("actuator") or {})
+    at = (f"the Actuator at {changed}, otherwise the Actuator and the Sensor at their defaults"
+          if changed else "the Actuator and the Sensor at their defaults")
     drive = (f" with the drive ({at}, docs/spec.md section 6, between "
              "controller and plant; chattering and error of the applied torque)") if result.get("drive") else ""
     where = folder(result.get("out"))

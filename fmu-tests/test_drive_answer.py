@@ -1,0 +1,69 @@
+"""The answer lines across the gain sweeps (study/drive_answer.py) on sweep folders written
+here, whose sides are known, and on the committed results."""
+
+import csv
+
+from smcstudy.study import drive_answer, study
+
+EQUAL = ["set", "law_a", "law_b", "median_ratio", "resolved"]
+DOMINANCE = ["set", "law_a", "law_b", "error_ratio", "median_ratio", "resolved"]
+
+
+def sweep(folder, equal=(), dominance=(), fronts=()):
+    """A sweep folder with these held-out rows ((A, B, ratios..., resolved)) and front laws."""
+    folder.mkdir()
+    for name, head, rows in (("comparison.csv", EQUAL, equal), ("dominance.csv", DOMINANCE, dominance)):
+        with open(folder / name, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(head)
+            for r in rows:
+                w.writerow(["all", *r])
+            w.writerow(["design", "X", "Y"] + ["0.5"] * (len(head) - 4) + ["True"])  # another set: ignored
+    with open(folder / "points.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["law", "on_front"])
+        for law in fronts:
+            w.writerow([law, "True"])
+        w.writerow(["Other", "False"])
+    return folder
+
+
+def test_sides_at_equal_error_and_by_dominance(tmp_path):
+    d = sweep(tmp_path / "d", equal=[("A", "B", "0.5", "True"), ("A", "B", "0.8", "False"),  # A ahead at both levels
+                                     ("B", "C", "0.5", "False"), ("B", "C", "2.0", "False")],  # mixed: no side
+              dominance=[("C", "A", "0.5", "1.5", "False"),  # less error, more chattering: no side
+                         ("D", "B", "0.5", "0.5", "True"),  # D ahead
+                         ("E", "D", "2.0", "3.0", "False")])  # both above 1: D ahead
+    v = drive_answer.verdicts(d)
+    assert v[("A", "B")][:2] == ("A", True)
+    assert v[("B", "C")][0] is None and v[("A", "C")][0] is None
+    assert v[("B", "D")][:2] == ("D", True) and v[("D", "E")][:2] == ("D", False)
+    assert v[("D", "E")][3] == [1 / 3.0]  # D's chattering over E's
+    assert set(drive_answer.leaders(v)) == {"D"}  # A is not ahead of C
+    assert drive_answer.leaders(v)["D"][:2] == (2, 1)
+
+
+def test_the_lines_name_leaders_fronts_and_flips(tmp_path):
+    ideal = sweep(tmp_path / "ideal", equal=[("A", "B", "0.1", "True")], fronts=["A", "B"])
+    flipped = sweep(tmp_path / "flipped", equal=[("A", "B", "3.0", "False")], fronts=["A", "B"])
+    lone = sweep(tmp_path / "lone", fronts=["A"])
+    none = sweep(tmp_path / "none")
+    best, differs = drive_answer.lines([("case 1", flipped), ("case 2", lone), ("case 3", none)], ideal)
+    assert best.startswith(drive_answer.HEADS[0]) and differs.startswith(drive_answer.HEADS[1])
+    assert "case 1: B ahead in its one pair (0 resolved; chattering ratio 0.33-0.33)" in best
+    assert "case 2: only A has a front, nothing to compare" in best
+    assert "case 3: no law has a front" in best
+    assert "A ahead in its one pair (1 resolved; chattering ratio 0.1-0.1)" in differs
+    assert "A ahead of B in the ideal loop (resolved; chattering ratio 0.1-0.1), B ahead with the drive at " \
+           "case 1." in differs
+    same = sweep(tmp_path / "same", equal=[("A", "B", "0.2", "False")], fronts=["A", "B"])
+    assert "No pair tested in both changes side" in drive_answer.lines([("c", same)], ideal)[1]
+
+
+def test_the_summary_holds_the_answer_of_the_committed_sweeps():
+    cases = [(study.drive_setting(h, a), study.RESULTS / study.drive_folder(h, a)) for h, a in study.DRIVE_CASES]
+    lines = drive_answer.lines(cases, study.RESULTS / "sweep")
+    text = (study.RESULTS / "summary.md").read_text()
+    readme = (study.RESULTS.parent / "README.md").read_text()
+    for line in lines:
+        assert line in text.splitlines() and line in readme.splitlines(), line[:80]
