@@ -54,10 +54,17 @@ def test_the_lines_name_leaders_fronts_and_flips(tmp_path):
     assert "case 2: only A has a front, nothing to compare" in best
     assert "case 3: no law has a front" in best
     assert "A ahead in its one pair (1 resolved; chattering ratio 0.1-0.1)" in differs
+    assert "ratio with the drive is" not in differs  # A is not ahead with the drive
     assert "A ahead of B in the ideal loop (resolved; chattering ratio 0.1-0.1), B ahead with the drive at " \
            "case 1." in differs
     same = sweep(tmp_path / "same", equal=[("A", "B", "0.2", "False")], fronts=["A", "B"])
-    assert "No pair tested in both changes side" in drive_answer.lines([("c", same)], ideal)[1]
+    differs = drive_answer.lines([("c", same)], ideal)[1]
+    assert "No pair tested in both changes side" in differs
+    assert "Against the same law by the same test, the chattering ratio with the drive is 2 to 2 times the ideal " \
+           "loop's for A." in differs
+    # By another test (dominance with the drive, equal error in the ideal loop): not compared.
+    other = sweep(tmp_path / "other", dominance=[("A", "B", "0.5", "0.2", "False")], fronts=["A", "B"])
+    assert "times the ideal" not in drive_answer.lines([("c", other)], ideal)[1]
 
 
 def test_the_summary_holds_the_answer_of_the_committed_sweeps():

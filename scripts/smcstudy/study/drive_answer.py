@@ -104,6 +104,21 @@ def _flips(ideal, drives):
     return out
 
 
+def _factors(ideal, drives):
+    """Per law ahead of another in the ideal loop and with the drive, by the same test (equal
+    error, or dominance): its chattering ratio against that law with the drive over the
+    ideal loop's, over every such pair and drive sweep."""
+    out = {}
+    for pair, (side, _, kind, ratios) in ideal.items():
+        for _, v in drives:
+            if side is not None and pair in v and v[pair][0] == side and v[pair][2] == kind:
+                out.setdefault(side, []).extend(d / i for d in v[pair][3] for i in ratios)
+    if not out:
+        return ""
+    return " Against the same law by the same test, the chattering ratio with the drive is " + ", ".join(
+        f"{min(f):.2g} to {max(f):.2g} times the ideal loop's for {law}" for law, f in sorted(out.items())) + "."
+
+
 def lines(cases, ideal_folder):
     """cases: [(the drive's setting as a phrase, its sweep folder)]; ideal_folder: the ideal
     loop's sweep. The summary's (and README's) answer lines."""
@@ -114,7 +129,7 @@ def lines(cases, ideal_folder):
         "share no level): " + " | ".join(_case(s, f) for s, f in cases) + "."
     ideal_said = _led(leaders(ideal))
     flips = _flips(ideal, drives)
-    differs = HEADS[1] + f" The ideal loop's sweep (`results/sweep/`): {ideal_said}. " \
+    differs = HEADS[1] + f" The ideal loop's sweep (`results/sweep/`): {ideal_said}.{_factors(ideal, drives)} " \
         + ("Pairs whose side changes with the drive: " + " | ".join(flips) + "." if flips
            else "No pair tested in both changes side with the drive.")
     return [best, differs]
