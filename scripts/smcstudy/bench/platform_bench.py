@@ -26,10 +26,10 @@ def loop_ns(controller, platform, cfg):
 
 
 def main(argv=()):
-    import argparse
-    argparse.ArgumentParser(prog="python -m smcstudy bench-platforms",
-                            description="The closed loop in the C importer, linux64 and win64 under Wine; "
-                                        "prints the table (scripts/bench.sh appends it to the bench block).").parse_args(argv)
+    from smcstudy.core.cli import Parser
+    Parser(prog="python -m smcstudy bench-platforms",
+           description="The closed loop in the C importer, linux64 and win64 under Wine; "
+                       "prints the table (scripts/bench.sh appends it to the bench block).").parse_args(argv)
     lines = ["| closed loop SphericalMotor + controller, 8 s at 1 ms, through the C importer | "
              "linux64 (gcc importer) [ns per step] | win64 under Wine (mingw importer) [ns per step] | "
              "win64 / linux64 |", "|---|---|---|---|"]

@@ -10,7 +10,6 @@ that the generator still runs).
 3. The sweep itself on LocalClusters of 1 and 2 workers: runs per second, parallel
    efficiency, and what a 100x larger sweep takes per core."""
 
-import argparse
 import multiprocessing as mp
 import pathlib
 import re
@@ -24,6 +23,7 @@ import zipfile
 import numpy as np
 
 from smcstudy.core import cosim
+from smcstudy.core.cli import Parser
 from smcstudy.engines import orchestrations
 from smcstudy.reports import readme
 from smcstudy.sweep import sweep
@@ -177,7 +177,7 @@ def report(rows, scale, thr, reps, default_runs):
 
 
 def parse(argv):
-    p = argparse.ArgumentParser(prog="python -m smcstudy bench-sweep", description=__doc__.split("\n\n")[0])
+    p = Parser(prog="python -m smcstudy bench-sweep", description=__doc__.split("\n\n")[0])
     p.add_argument("--tiny", action="store_true", help="every part at its smallest; print, write nothing")
     return p.parse_args(argv)
 

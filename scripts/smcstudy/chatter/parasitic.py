@@ -6,13 +6,13 @@ the applied torque's rate RMS (an actuator-wear figure). Writes results/parasiti
 
     python -m smcstudy parasitic [--quick]"""
 
-import argparse
 import math
 
 import numpy as np
 
 from smcstudy.chatter import pool
 from smcstudy.core import cosim, metrics
+from smcstudy.core.cli import Parser
 from smcstudy.study import computed_torque
 from smcstudy.reports import stamp
 
@@ -144,7 +144,7 @@ def write(say=print, quick=False):
 
 
 def main(argv):
-    p = argparse.ArgumentParser(prog="python -m smcstudy parasitic", description=__doc__.split("\n\n")[0])
+    p = Parser(prog="python -m smcstudy parasitic", description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="two cases only, printed, nothing written")
     args = p.parse_args(argv)
     print("\n".join(write(lambda s: None, args.quick)))

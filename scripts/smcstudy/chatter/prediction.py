@@ -6,13 +6,13 @@ phi. Writes results/prediction.md and returns its lines.
 
     python -m smcstudy prediction [--quick]"""
 
-import argparse
 import math
 
 import numpy as np
 
 from smcstudy.chatter import describing, harmonic, pool
 from smcstudy.core import cosim
+from smcstudy.core.cli import Parser
 from smcstudy.core.metrics import resolved
 from smcstudy.reports import stamp
 
@@ -160,7 +160,7 @@ def report(table, scan):
 
 
 def parse(argv):
-    p = argparse.ArgumentParser(prog="python -m smcstudy prediction", description=__doc__.split("\n\n")[0])
+    p = Parser(prog="python -m smcstudy prediction", description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="one actuator case only, printed, nothing written")
     return p.parse_args(argv)
 

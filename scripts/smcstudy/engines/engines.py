@@ -35,7 +35,7 @@ import time
 import numpy as np
 
 from smcstudy.engines import osp
-from smcstudy.core.cosim import SCENARIOS, STEP, STOP
+from smcstudy.core.cosim import CONTROLLERS, SCENARIOS, STEP, STOP
 from smcstudy.engines.orchestrations import ssp_parameters, ssp_path, ssp_step
 from smcstudy.core.slave import vec
 
@@ -191,6 +191,8 @@ def run(engine, controller, scenario="nominal", stop=STOP, step=STEP, record=Tru
     """One closed loop in `engine` (a key of SOURCES). log_level: the engine's own
     (trace, debug, info, warning, error). drive: the loop with the Actuator and the Sensor
     (<controller>_drive_loop.ssp, <controller>_drive_loop_osp/)."""
+    if not stop >= step > 0:  # libcosim takes a negative step count as a very long run
+        raise ValueError(f"stop {stop} s and step {step} s: at least one step")
     if engine in ("libcosim-osp", "libcosim-ssp"):
         return run_libcosim(controller, scenario, engine.split("-")[1], stop, step, record, log_level, drive)
     if engine == "ecos-ssp":
@@ -198,16 +200,23 @@ def run(engine, controller, scenario="nominal", stop=STOP, step=STEP, record=Tru
     raise ValueError(f"unknown engine {engine!r}: one of {list(SOURCES)}")
 
 
+LOG_LEVELS = ("trace", "debug", "info", "warning", "error")
+LONGEST = 1000.0  # [s]: a run of the command line ends in bounded time
+
+
 def main(argv):
-    import argparse
-    p = argparse.ArgumentParser(prog="python -m smcstudy engines", description="One closed loop in a co-simulation engine.")
+    from smcstudy.core.cli import Parser
+    p = Parser(prog="python -m smcstudy engines", description="One closed loop in a co-simulation engine.")
     p.add_argument("engine", choices=list(SOURCES))
-    p.add_argument("controller")
+    p.add_argument("controller", choices=list(CONTROLLERS))
     p.add_argument("scenario", choices=list(SCENARIOS))
-    p.add_argument("--stop", type=float, default=STOP)
-    p.add_argument("--log-level", default="warning")
+    p.add_argument("--stop", type=float, default=STOP,
+                   help=f"[s]: a whole number of {STEP:g} s steps, at most {LONGEST:g} s (default {STOP:g})")
+    p.add_argument("--log-level", default="warning", choices=LOG_LEVELS)
     p.add_argument("--drive", action="store_true", help="the loop with the Actuator and the Sensor")
     a = p.parse_args(argv)
+    if not 0 < a.stop <= LONGEST or abs(a.stop / STEP - round(a.stop / STEP)) > 1e-9:
+        p.error(f"--stop must be in (0, {LONGEST:g}] s and a whole number of {STEP:g} s steps")
     r = run(a.engine, a.controller, a.scenario, stop=a.stop, log_level=a.log_level, drive=a.drive)
     print(f"{SOURCES[a.engine]}: {a.controller} {a.scenario}, {a.stop:g} s in {r['wall']:.3f} s; "
           f"q at the end {r['q'][-1].tolist()}", flush=True)

@@ -87,9 +87,9 @@ def table():
 
 
 def main(argv):
-    import argparse
-    p = argparse.ArgumentParser(prog="python -m smcstudy capabilities",
-                                description="README's capability table from the packaged FMUs (target/fmu/).")
+    from smcstudy.core.cli import Parser
+    p = Parser(prog="python -m smcstudy capabilities",
+               description="README's capability table from the packaged FMUs (target/fmu/).")
     p.add_argument("--print", action="store_true", help="print the table instead of rewriting README's block")
     args = p.parse_args(argv)
     text = table()

@@ -46,8 +46,8 @@ def block(name, path=None):
 
 
 def main(argv):
-    import argparse
-    p = argparse.ArgumentParser(prog="python -m smcstudy block", description="Rewrites generated block NAME from FILE.")
+    from smcstudy.core.cli import Parser
+    p = Parser(prog="python -m smcstudy block", description="Rewrites generated block NAME from FILE.")
     p.add_argument("name", choices=sorted(WHERE))
     p.add_argument("file", type=pathlib.Path)
     p.add_argument("doc", type=pathlib.Path, nargs="?", help="the page (default: the block's own)")
