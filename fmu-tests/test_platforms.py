@@ -202,10 +202,8 @@ def config(controller, scenario, platform, fmi=2, drive=False):
 
 
 def wine():
-    for w in ("/usr/lib/wine/wine64", shutil.which("wine64"), shutil.which("wine")):
-        if w and os.path.exists(w):
-            return w
-    pytest.fail("Wine is not installed (scripts/toolchains.sh test installs it)")
+    from smcstudy.crosscheck import checks  # one lookup of Wine for the package and the tests
+    return checks.wine() or pytest.fail("Wine is not installed (scripts/toolchains.sh test installs it)")
 
 
 @pytest.fixture(scope="module", autouse=True)
