@@ -287,3 +287,13 @@ def test_the_c_importers_loop_with_the_drive_is_the_masters_and_win64_equals_lin
     assert not np.array_equal(a, run_loop(controller, "uncertain", "linux64", fmi))  # the drive is in the loop
     b = run_loop(controller, "uncertain", "win64", fmi, drive=True)
     compare(a, b, "drive-wine-vs-linux" if fmi == 2 else "drive-fmi3-wine-vs-linux", controller, "uncertain")
+
+
+def test_the_c_importer_refuses_a_drive_fmu_without_its_ports(tmp_path):
+    cfg = tmp_path / "drive.cfg"
+    lines = [ln for ln in config("SMC", "nominal", "linux64", 2, drive=True).read_text().splitlines()
+             if not ln.startswith("actuator_out")]
+    cfg.write_text("\n".join(lines) + "\n")
+    r = run_importer("linux64", 2, cfg, tmp_path / "trace.txt")
+    assert r.returncode == 3 and "actuator: its _in and _out value references are needed" in r.stderr, r.stderr
+    assert not (tmp_path / "trace.txt").exists()

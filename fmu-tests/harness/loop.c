@@ -311,6 +311,12 @@ int main(int argc, char **argv) {
         else { fprintf(stderr, "unknown key %s\n", key); return 3; }
     }
     fclose(in);
+    Link *links[2] = {&sensor, &actuator};
+    for (int i = 0; i < 2; i++)
+        if (links[i]->lib[0] && (!links[i]->in.n_vr || !links[i]->out.n_vr)) {
+            fprintf(stderr, "%s: its _in and _out value references are needed\n", i ? "actuator" : "sensor");
+            return 3;
+        }
 #ifdef FMI3
     Callbacks cb_struct = {0};
 #else
@@ -320,7 +326,6 @@ int main(int argc, char **argv) {
     Fmu plant, ctrl;
     load(&plant, plant_lib, plant_guid, "plant", cb);
     load(&ctrl, ctrl_lib, ctrl_guid, "controller", cb);
-    Link *links[2] = {&sensor, &actuator};
     for (int i = 0; i < 2; i++)
         if (links[i]->lib[0]) {
             load(&links[i]->f, links[i]->lib, links[i]->guid, i ? "actuator" : "sensor", cb);
