@@ -84,7 +84,7 @@ def _led(lead):
 def _case(setting, folder):
     v, front = verdicts(folder), fronted(folder)
     if not front:
-        return f"{setting}: no law has a front (no gain point tracks on every plant)"
+        return f"{setting}: no law has a front (no gain point scored on every plant)"
     if not v:
         return f"{setting}: only {', '.join(front)} {'has a front' if len(front) == 1 else 'have fronts'}, nothing to compare"
     return f"{setting}: {_led(leaders(v))}"
