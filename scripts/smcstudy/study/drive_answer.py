@@ -40,7 +40,7 @@ def verdicts(folder):
             pair = tuple(sorted((row["law_a"], row["law_b"])))
             side = _side(row, dominance)
             ratio = float(row["median_ratio"])
-            ahead_ratio = ratio if side == row["law_a"] else 1 / ratio
+            ahead_ratio = 1 / ratio if side == row["law_b"] else ratio  # B ahead: ratio > 1
             prev = out.get(pair)
             if prev is None:
                 out[pair] = (side, row["resolved"] == "True", name.split(".")[0], [ahead_ratio])

@@ -205,7 +205,11 @@ class Writer:
 
 
 def client_for(args):
+    import logging
     from distributed import Client, LocalCluster
+    # Its notice of a closed connection (INFO) carries the closed comm's traceback; the sweep
+    # reports a lost scheduler in its own line.
+    logging.getLogger("distributed.batched").setLevel(logging.WARNING)
     if args.scheduler:
         return Client(args.scheduler), None
     cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
