@@ -60,10 +60,10 @@ def test_engine_loop_equals_the_master_on_its_schedule(loop_files, masters, engi
 DRIVE = {"Actuator": {}, "Sensor": {}}
 
 
-def osp_wires(path):
+def osp_wires(root):
     ns = {"o": osp.OSP}
     return {tuple(x for v in c.findall("o:Variable", ns) for x in (v.get("simulator"), v.get("name")))
-            for c in ET.parse(path).getroot().iter(f"{{{osp.OSP}}}VariableConnection")}
+            for c in root.iter(f"{{{osp.OSP}}}VariableConnection")}
 
 
 @pytest.mark.parametrize("engine", list(engines.SOURCES))
@@ -85,7 +85,7 @@ def test_the_drive_loop_in_an_engine_equals_the_masters_on_its_schedule(engine, 
              for c in ssd.iter(f"{{{orchestrations.SSD}}}Connection")}
     assert wires == set(orchestrations.DRIVE_WIRES)
     for scenario in cosim.SCENARIOS:
-        assert osp_wires(osp.config_path(controller, scenario, True)) == wires
+        assert osp_wires(ET.parse(osp.config_path(controller, scenario, True)).getroot()) == wires
     for scenario in ("nominal", "uncertain"):
         r = engines.run(engine, controller, scenario, drive=True)
         ref = cosim.closed_loop(controller, cosim.SCENARIOS[scenario], scheme="jacobi-exchanged",
@@ -112,7 +112,7 @@ def test_osp_and_ssp_describe_the_same_loop(loop_files, controller):
     ns = {"o": osp.OSP}
     for s in cosim.SCENARIOS:
         root = ET.parse(osp.config_path(controller, s)).getroot()
-        assert osp_wires(osp.config_path(controller, s)) == ssp_wires
+        assert osp_wires(root) == ssp_wires
         assert float(root.find("o:BaseStepSize", ns).text) == cosim.STEP
         # Each value in its variable's own type: Real, or Integer (disturbance_kind).
         typed = {"Real": float, "Integer": int}

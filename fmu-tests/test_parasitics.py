@@ -241,3 +241,11 @@ def test_a_drive_container_at_another_step_or_actuator_is_the_masters_loop_there
     for i in range(3):
         assert np.array_equal(r[f"plant.q[{i + 1}]"], m["q"][:, i])
         assert np.array_equal(r[f"actuator.tau[{i + 1}]"], m["tau_in"][:, i])
+
+
+def test_a_drive_container_refuses_an_actuator_setting_it_cannot_set():
+    from smcstudy.engines import orchestrations
+    with pytest.raises(ValueError, match="tau_limit: a drive sets only mu, delay"):
+        orchestrations.build_container("SMC", drive=True, actuator={"tau_limit": 1.0})
+    with pytest.raises(ValueError, match="only with the drive"):
+        orchestrations.build_container("SMC", actuator={"mu": 0.005})

@@ -6,10 +6,17 @@ and sentences. One place, so a sweep's folder, its container and its report agre
 SETTABLE = ("mu", "delay")
 
 
-def overrides(values):
-    """{name: value} of the SETTABLE names set (not None) in `values` (a dict or a namespace)."""
-    get = values.get if isinstance(values, dict) else lambda k: getattr(values, k, None)
-    return {k: get(k) for k in SETTABLE if get(k) is not None}
+def overrides(options):
+    """{name: value} of the SETTABLE names an argparse namespace sets (not None)."""
+    return {k: getattr(options, k) for k in SETTABLE if getattr(options, k, None) is not None}
+
+
+def checked(actuator):
+    """`actuator` in SETTABLE's order; a name outside SETTABLE is an error, not ignored."""
+    unknown = sorted(set(actuator) - set(SETTABLE))
+    if unknown:
+        raise ValueError(f"the Actuator's {', '.join(unknown)}: a drive sets only {', '.join(SETTABLE)}")
+    return {k: actuator[k] for k in SETTABLE if k in actuator}
 
 
 def tag(actuator, sep="_"):

@@ -181,7 +181,7 @@ def build_container(controller, drive=False, step=STEP, actuator=None):
     mds = {r: read_model_description(str(fmu(n))) for r, n in zip(roles, names)}
     comps = {r: (Component(name=r, filename=fmu(n), modelDescription=mds[r]),
                  {v.name: v for v in mds[r].modelVariables}) for r, n in zip(roles, names)}
-    actuator = drive_variant.overrides(actuator or {})
+    actuator = drive_variant.checked(actuator or {})
     if actuator and not drive:
         raise ValueError(f"{', '.join(actuator)}: the Actuator's, only with the drive")
     stem = container_path(controller, drive, step, actuator).stem.removesuffix("_container")
