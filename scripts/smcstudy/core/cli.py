@@ -8,3 +8,8 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def whole_steps(total, step):
+    """Whether `total` [s] is a whole number of steps of `step` [s] (to rounding)."""
+    return abs(total / step - round(total / step)) <= 1e-9

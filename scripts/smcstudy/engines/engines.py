@@ -205,7 +205,7 @@ LONGEST = 1000.0  # [s]: a run of the command line ends in bounded time
 
 
 def main(argv):
-    from smcstudy.core.cli import Parser
+    from smcstudy.core.cli import Parser, whole_steps
     p = Parser(prog="python -m smcstudy engines", description="One closed loop in a co-simulation engine.")
     p.add_argument("engine", choices=list(SOURCES))
     p.add_argument("controller", choices=list(CONTROLLERS))
@@ -215,7 +215,7 @@ def main(argv):
     p.add_argument("--log-level", default="warning", choices=LOG_LEVELS)
     p.add_argument("--drive", action="store_true", help="the loop with the Actuator and the Sensor")
     a = p.parse_args(argv)
-    if not 0 < a.stop <= LONGEST or abs(a.stop / STEP - round(a.stop / STEP)) > 1e-9:
+    if not 0 < a.stop <= LONGEST or not whole_steps(a.stop, STEP):
         p.error(f"--stop must be in (0, {LONGEST:g}] s and a whole number of {STEP:g} s steps")
     r = run(a.engine, a.controller, a.scenario, stop=a.stop, log_level=a.log_level, drive=a.drive)
     print(f"{SOURCES[a.engine]}: {a.controller} {a.scenario}, {a.stop:g} s in {r['wall']:.3f} s; "

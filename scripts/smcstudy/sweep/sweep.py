@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from smcstudy.core import cosim
-from smcstudy.core.cli import Parser
+from smcstudy.core.cli import Parser, whole_steps
 from smcstudy.core import drive as drive_variant
 from smcstudy.core import inertia
 from smcstudy.core import metrics
@@ -80,7 +80,7 @@ def parse(argv):
     if a.delay is not None and (not a.drive or not 0 < a.delay <= 1):
         p.error("--delay needs --drive and a delay in (0, 1] s")
     a.actuator = drive_variant.overrides(a)
-    if not 1e-4 <= a.step <= 1e-2 or abs(cosim.STOP / a.step - round(cosim.STOP / a.step)) > 1e-9:
+    if not 1e-4 <= a.step <= 1e-2 or not whole_steps(cosim.STOP, a.step):
         p.error(f"--step must be in [1e-4, 1e-2] s and divide the {cosim.STOP:g} s run into whole steps")
     if a.mc < 2:
         p.error("--mc must be at least 2 (paired comparisons need plants)")
