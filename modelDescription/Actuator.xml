@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Actuator" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f007}"
+<fmiModelDescription fmiVersion="2.0" modelName="Actuator" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f107}"
   description="Actuator: commanded torque to applied torque per axis, through a torque limit, a pure delay, a slew-rate limit and one or two first-order lags, integrated exactly over each step"
-  generationTool="smc-fmu 0.1.0" version="0.1.0"
+  generationTool="smc-fmu 0.2.0" version="0.2.0"
   author="The smc-fmu authors" copyright="Copyright (c) 2026 The smc-fmu authors" license="MIT (see documentation/LICENSE.txt)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Actuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"
@@ -55,7 +55,7 @@
       <Real unit="s" min="0" start="0.002"/>
     </ScalarVariable>
     <!-- index 9 -->
-    <ScalarVariable name="delay" valueReference="8" causality="parameter" variability="fixed" initial="exact" description="Pure delay of the command">
+    <ScalarVariable name="delay" valueReference="8" causality="parameter" variability="fixed" initial="exact" description="Pure delay of the command; at most 262142 communication steps (delay / step), a longer one fails the first step">
       <Real unit="s" min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- index 10 -->

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SuperTwistingSMC" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f006}"
+<fmiModelDescription fmiVersion="2.0" modelName="SuperTwistingSMC" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f106}"
   description="Super-twisting sliding mode controller: tau = tau_eq - k1 |S|^(1/2) sgn(S) + v, dv/dt = -k2 sgn(S)"
-  generationTool="smc-fmu 0.1.0" version="0.1.0"
+  generationTool="smc-fmu 0.2.0" version="0.2.0"
   author="The smc-fmu authors" copyright="Copyright (c) 2026 The smc-fmu authors" license="MIT (see documentation/LICENSE.txt)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SuperTwistingSMC" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"
@@ -12,6 +12,8 @@
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="N.m/s"><BaseUnit kg="1" m="2" s="-3"/></Unit>
+    <!-- No BaseUnit: the exponents of N.m per (rad/s)^(1/2) are not whole numbers. -->
+    <Unit name="N.m/(rad/s)^(1/2)"/>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
@@ -222,15 +224,15 @@
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="k1[1]" valueReference="48" causality="parameter" variability="tunable" initial="exact" description="Gain of the |S|^(1/2) term, in N.m per (rad/s)^(1/2) (alpha)">
-      <Real min="0" start="0.74"/>
+      <Real unit="N.m/(rad/s)^(1/2)" min="0" start="0.74"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="k1[2]" valueReference="49" causality="parameter" variability="tunable" initial="exact" description="Gain of the |S|^(1/2) term, in N.m per (rad/s)^(1/2) (beta)">
-      <Real min="0" start="0.74"/>
+      <Real unit="N.m/(rad/s)^(1/2)" min="0" start="0.74"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="k1[3]" valueReference="50" causality="parameter" variability="tunable" initial="exact" description="Gain of the |S|^(1/2) term, in N.m per (rad/s)^(1/2) (gamma)">
-      <Real min="0" start="0.74"/>
+      <Real unit="N.m/(rad/s)^(1/2)" min="0" start="0.74"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="k2[1]" valueReference="51" causality="parameter" variability="tunable" initial="exact" description="Gain of the integral term dv/dt = -k2 sgn(S) (alpha)">

@@ -10,6 +10,7 @@ pub mod control;
 pub mod disturbance;
 pub mod dynamics;
 pub mod fmi;
+pub mod fmt;
 pub mod fuzzy;
 pub mod math;
 pub mod model;

@@ -225,6 +225,12 @@ pub trait Model: Clone + Send + 'static {
     /// `time`. Called before outputs are read whenever something changed.
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
 
+    /// The importer has set values (inputs or tunable parameters) since the last step or
+    /// initialization: the next `update_outputs` is at a communication point whose inputs
+    /// are this point's, not those held over the last step. Only a model whose outputs
+    /// depend on when its input was taken (a sampler) needs to know.
+    fn values_set(&mut self) {}
+
     /// Outputs computed only when one of them is read (by `update_deferred`), not by
     /// every `update_outputs`: costly ones that an importer need not read every step.
     fn deferred() -> &'static [usize] {
@@ -312,6 +318,7 @@ pub trait DynModel {
     fn checks(&self, vr: usize) -> bool;
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
+    fn values_set(&mut self);
     fn deferred(&self) -> &'static [usize];
     fn update_deferred(&mut self, vars: &mut Vars, time: f64) -> Result<(), String>;
     fn partial(&self) -> &'static [usize];
@@ -349,6 +356,9 @@ impl<M: Model> DynModel for M {
     }
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
         Model::update_outputs(self, vars, time)
+    }
+    fn values_set(&mut self) {
+        Model::values_set(self)
     }
     fn deferred(&self) -> &'static [usize] {
         M::deferred()

@@ -2,6 +2,7 @@
 //! torque limit, a pure delay, a slew-rate limit and one or two first-order lags
 //! (`parasitic::actuator`), integrated exactly over each step.
 
+use crate::fmt::Num;
 use crate::model::{Model, ModelInfo, Restoring, StepResult, Vars};
 use crate::parasitic::actuator::{clamp, Axis, Lag};
 use crate::parasitic::delay::{DelayLine, Held};
@@ -9,7 +10,8 @@ use crate::tables::actuator as v;
 
 /// More held commands than this in the delay line (delay / step) is refused: it bounds the
 /// memory and the time of a step, and keeps a saved state within the snapshot's limit.
-const MAX_HELD: usize = 1 << 18;
+/// The XML's description of `delay` states it.
+pub const MAX_HELD: usize = 1 << 18;
 
 #[derive(Clone, Debug)]
 pub struct Actuator {
@@ -26,14 +28,20 @@ impl Actuator {
         }
     }
 
+    /// The command as it enters the delay: clamped by the torque limit in force when it
+    /// was given (a later change of the limit does not reach commands already given).
+    fn limited(vars: &Vars) -> [f64; 3] {
+        let tau: [f64; 3] = vars.vec3(v::TAU_CMD).into();
+        tau.map(|x| clamp(x, vars.get(v::TAU_LIMIT)))
+    }
+
     /// The limited command in force at `t`, `delay` late.
     fn command(&self, vars: &Vars, t: f64) -> [f64; 3] {
-        let raw = if self.line.delay == 0.0 {
-            vars.vec3(v::TAU_CMD).into()
+        if self.line.delay == 0.0 {
+            Self::limited(vars)
         } else {
             self.line.at(t)
-        };
-        raw.map(|x| clamp(x, vars.get(v::TAU_LIMIT)))
+        }
     }
 }
 
@@ -91,15 +99,20 @@ impl Model for Actuator {
     }
 
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {
-        self.line.push(time, vars.vec3(v::TAU_CMD).into());
-        if self.line.held.len() > MAX_HELD {
+        // Checked on every step, before anything moves: the first step of a run that
+        // would fill the line fails, not a step far into it.
+        if self.line.delay / h > (MAX_HELD - 2) as f64 {
             return StepResult::Failed(format!(
-                "the delay of {} s holds more than {MAX_HELD} steps of {h} s: use a longer communication step",
-                self.line.delay
+                "a delay of {} s over steps of {} s holds more than {} commands (delay / step must stay below {}): use a longer communication step or a shorter delay",
+                Num(self.line.delay),
+                Num(h),
+                MAX_HELD,
+                MAX_HELD - 2
             ));
         }
-        let (lag, limit) = (Self::lag(vars), vars.get(v::TAU_LIMIT));
-        let now: [f64; 3] = vars.vec3(v::TAU_CMD).into();
+        let now = Self::limited(vars);
+        self.line.push(time, h, now);
+        let lag = Self::lag(vars);
         let (line, axes) = (&self.line, &mut self.axes);
         let mut from = time;
         for to in line.switches(time, time + h).chain([time + h]) {
@@ -109,7 +122,7 @@ impl Model for Actuator {
                 line.at(from)
             };
             for (axis, u) in axes.iter_mut().zip(u) {
-                axis.advance(&lag, clamp(u, limit), to - from);
+                axis.advance(&lag, u, to - from);
             }
             from = to;
         }
@@ -124,6 +137,12 @@ impl Model for Actuator {
     fn save(&self, out: &mut Vec<f64>) {
         out.extend(self.axes.iter().flat_map(|a| a.values()));
         out.push(self.line.delay);
+        // 0: no step yet (the line's infinite step is not a finite number to save).
+        out.push(if self.line.step.is_finite() {
+            self.line.step
+        } else {
+            0.0
+        });
         out.push(self.line.held.len() as f64);
         for h in &self.line.held {
             out.push(h.time);
@@ -138,14 +157,20 @@ impl Model for Actuator {
                 data[i]
             ));
         }
-        let n = data.get(10).copied().unwrap_or(-1.0);
-        if data.len() < 11 || n < 0.0 || n.fract() != 0.0 || data.len() != 11 + 4 * n as usize {
+        let n = data.get(11).copied().unwrap_or(-1.0);
+        if data.len() < 12 || n < 0.0 || n.fract() != 0.0 || data.len() != 12 + 4 * n as usize {
             return Err(format!(
-                "expected 11 actuator state values and 4 per held command, got {}",
+                "expected 12 actuator state values and 4 per held command, got {}",
                 data.len()
             ));
         }
-        let held: Vec<Held> = data[11..]
+        if data[10] < 0.0 {
+            return Err(format!(
+                "the actuator state's step is {}, below 0",
+                Num(data[10])
+            ));
+        }
+        let held: Vec<Held> = data[12..]
             .chunks(4)
             .map(|c| Held {
                 time: c[0],
@@ -164,6 +189,11 @@ impl Model for Actuator {
             };
         }
         self.line = DelayLine::new(data[9]);
+        self.line.step = if data[10] > 0.0 {
+            data[10]
+        } else {
+            f64::INFINITY
+        };
         self.line.held = held.into();
         Ok(())
     }

@@ -6,6 +6,7 @@ use crate::control::laws;
 use crate::control::reference::{Generator, Reference};
 use crate::control::sliding::{self, Sliding, Surface};
 use crate::dynamics::Inertia;
+use crate::fmt::Num;
 use crate::model::{Model, ModelInfo, StepResult, Vars};
 use nalgebra::Vector3;
 
@@ -82,8 +83,11 @@ pub trait Law: Clone + Send + 'static {
     const STATE: usize = 0;
     /// Back to the law's start state (initialization).
     fn reset(&mut self) {}
-    /// Advances the law's state over a step of `h` from the sample `s`, inputs held.
-    fn advance(&mut self, _vars: &Vars, _s: &Sliding, _h: f64) {}
+    /// Advances the law's state over a step of `h` from the sample `s`, inputs held; Err
+    /// (the state unchanged) when the new state would not be finite.
+    fn advance(&mut self, _vars: &Vars, _s: &Sliding, _h: f64) -> Result<(), String> {
+        Ok(())
+    }
     /// The law's state, `STATE` numbers.
     fn save(&self, _out: &mut Vec<f64>) {}
     /// Restores `STATE` finite numbers written by `save`.
@@ -226,7 +230,9 @@ impl<L: Law> Model for Controller<L> {
         }
         // The sampled e(t) and S(t), held over the step.
         let (_, s) = self.evaluate(vars, time);
-        self.law.advance(vars, &s, h);
+        if let Err(why) = self.law.advance(vars, &s, h) {
+            return StepResult::Failed(format!("at t = {}: {why}", Num(time)));
+        }
         if !pid {
             return StepResult::Done;
         }

@@ -8,6 +8,11 @@ use crate::tables::sensor as v;
 #[derive(Clone, Debug)]
 pub struct Sensor {
     logic: Logic,
+    /// Values were set since the last step: a read reports a sample of this point's input
+    /// (taken by the next step), not the last sample taken.
+    fresh: bool,
+    /// What the last sample taken reported.
+    reported: Sample,
 }
 
 fn params(vars: &Vars) -> Params {
@@ -52,6 +57,8 @@ impl Model for Sensor {
     fn new() -> Self {
         Sensor {
             logic: Logic::new(),
+            fresh: false,
+            reported: [0.0; 6],
         }
     }
 
@@ -60,6 +67,7 @@ impl Model for Sensor {
             "The sensor samples at the communication points t_n (n = 0 at the start). Angle sample: quantize(q(t_n)) + noise_q N(seed, n, axis), quantize(x) = round(x / d) d with d = 2 pi / counts (counts = 0: no rounding); N is the splitmix64 Box-Muller normal of the plant's disturbance, so sample n's noise depends only on (seed, n).",
             "Rate sample: velocity = 0 gives dq(t_n) + noise_dq N(seed + 0x3C6EF372FE94F82B, n, axis); velocity = 1 gives the backward difference w_n = (q_n - q_(n-1)) / (t_n - t_(n-1)) of the angle samples through a first-order low-pass, f_n = f_(n-1) + a (w_n - f_(n-1)) with a = 1 - exp(-(t_n - t_(n-1)) / filter) (filter = 0: a = 1), starting from f_0 = 0 (at rest).",
             "Sample n reports the measurement of sample n - delay (before there is one, the first sample), held until the next communication point. With counts = 0, no noise, delay = 0 and velocity = 0 the sensor reports its input exactly.",
+            "Which sample a read gives: sample n is of the input set at t_n, taken by the step from t_n. A read after that step and before any new input is set (an importer that sets inputs, steps, then reads outputs, as FMI engines do) reports sample n, the last one taken; a read after inputs are set at t_(n+1) reports sample n+1 of those inputs (a master that sets the rotor's new angles and reads at once). Either way the rate estimate differences samples of the inputs at their own times.",
         ]
     }
 
@@ -69,16 +77,25 @@ impl Model for Sensor {
 
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
         self.logic = Logic::new();
+        self.fresh = false;
         self.logic.line.reserve(vars.int(v::DELAY) as usize); // no allocation in the steps
         self.update_outputs(vars, time)
     }
 
+    fn values_set(&mut self) {
+        self.fresh = true;
+    }
+
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
-        if let Some(why) = self.unresolved(vars, time) {
-            return Err(why);
-        }
-        let (now, _) = self.measure(vars, time);
-        let out = self.logic.report(vars.int(v::DELAY) as usize, now);
+        let out = if self.logic.n > 0 && !self.fresh {
+            self.reported // the inputs are still those of the last sample
+        } else {
+            if let Some(why) = self.unresolved(vars, time) {
+                return Err(why);
+            }
+            let (now, _) = self.measure(vars, time);
+            self.logic.report(vars.int(v::DELAY) as usize, now)
+        };
         if out.iter().any(|x| !x.is_finite()) {
             return Err(format!("the measurement is not finite ({out:?})"));
         }
@@ -97,8 +114,10 @@ impl Model for Sensor {
                 "the measurement overflows at t = {time}: the angles are out of any physical range"
             ));
         }
-        self.logic
-            .commit(vars.int(v::DELAY) as usize, now, filtered, time);
+        let delay = vars.int(v::DELAY) as usize;
+        self.reported = self.logic.report(delay, now);
+        self.logic.commit(delay, now, filtered, time);
+        self.fresh = false;
         StepResult::Done
     }
 
@@ -110,6 +129,8 @@ impl Model for Sensor {
         out.extend(s.filtered);
         out.extend(s.first);
         out.push(s.line.len() as f64);
+        out.push(self.fresh as u8 as f64);
+        out.extend(self.reported);
         s.line.iter().for_each(|m| out.extend(m));
     }
 
@@ -122,11 +143,17 @@ impl Model for Sensor {
         }
         let whole = |x: f64| x >= 0.0 && x.fract() == 0.0 && x < 2f64.powi(53);
         let len = data.get(14).copied().unwrap_or(-1.0);
-        if data.len() < 15 || !whole(data[0]) || !whole(len) || data.len() != 15 + 6 * len as usize
+        if data.len() < 22 || !whole(data[0]) || !whole(len) || data.len() != 22 + 6 * len as usize
         {
             return Err(format!(
-                "expected 15 sensor state values and 6 per delayed sample, got {}",
+                "expected 22 sensor state values and 6 per delayed sample, got {}",
                 data.len()
+            ));
+        }
+        if !(data[15] == 0.0 || data[15] == 1.0) {
+            return Err(format!(
+                "the sensor's fresh flag is {}, not 0 or 1",
+                data[15]
             ));
         }
         let mut s = Logic::new();
@@ -135,11 +162,13 @@ impl Model for Sensor {
         s.last_t = data[4];
         s.filtered.copy_from_slice(&data[5..8]);
         s.first.copy_from_slice(&data[8..14]);
-        s.line = data[15..]
+        s.line = data[22..]
             .chunks(6)
             .map(|c| <Sample>::try_from(c).expect("chunks of 6"))
             .collect();
         self.logic = s;
+        self.fresh = data[15] == 1.0;
+        self.reported.copy_from_slice(&data[16..22]);
         Ok(())
     }
 

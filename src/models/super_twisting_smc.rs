@@ -3,6 +3,7 @@
 
 use super::controller::{Controller, Law};
 use crate::control::{laws, sliding::Sliding};
+use crate::fmt::{Num, Nums};
 use crate::model::{ModelInfo, Vars};
 use crate::tables::super_twisting_smc as v;
 use nalgebra::Vector3;
@@ -37,8 +38,17 @@ impl Law for SuperTwisting {
     fn reset(&mut self) {
         self.v = Vector3::zeros();
     }
-    fn advance(&mut self, vars: &Vars, s: &Sliding, h: f64) {
-        self.v += laws::super_twisting_rate(s, &vars.vec3(v::K2)) * h;
+    fn advance(&mut self, vars: &Vars, s: &Sliding, h: f64) -> Result<(), String> {
+        let next = self.v + laws::super_twisting_rate(s, &vars.vec3(v::K2)) * h;
+        if next.iter().any(|x| !x.is_finite()) {
+            return Err(format!(
+                "the integral term v overflows (k2 = {} over a step of {} s): k2 h is out of any physical range",
+                Nums(vars.vec3(v::K2).as_slice()),
+                Num(h)
+            ));
+        }
+        self.v = next;
+        Ok(())
     }
     fn save(&self, out: &mut Vec<f64>) {
         out.extend(self.v.iter());

@@ -8,9 +8,9 @@ use std::collections::VecDeque;
 /// on a step boundary.
 const SAME_INSTANT: f64 = 1e-9;
 
-fn tolerance(t: f64) -> f64 {
-    SAME_INSTANT * t.abs().max(1.0)
-}
+/// ... but never more than this fraction of the communication step: far from t = 0 (or
+/// with tiny steps) the relative bound alone would merge distinct steps' commands.
+const STEP_FRACTION: f64 = 1e-3;
 
 /// A held command and the time it started.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,6 +26,9 @@ pub struct DelayLine {
     pub delay: f64,
     pub before: [f64; 3],
     pub held: VecDeque<Held>,
+    /// The last communication step pushed (infinite before the first): it bounds the
+    /// tolerance of "the same instant".
+    pub step: f64,
 }
 
 impl DelayLine {
@@ -34,21 +37,24 @@ impl DelayLine {
             delay,
             before: [0.0; 3],
             held: VecDeque::new(),
+            step: f64::INFINITY,
         }
     }
 
-    /// Records `value`, held from `time` on, and forgets what no read at or after `time`
-    /// can reach.
-    pub fn push(&mut self, time: f64, value: [f64; 3]) {
-        while self
-            .held
-            .back()
-            .is_some_and(|h| h.time >= time - tolerance(time))
-        {
+    fn tolerance(&self, t: f64) -> f64 {
+        (SAME_INSTANT * t.abs().max(1.0)).min(STEP_FRACTION * self.step)
+    }
+
+    /// Records `value`, held from `time` on over a step of `h`, and forgets what no read at
+    /// or after `time` can reach.
+    pub fn push(&mut self, time: f64, h: f64, value: [f64; 3]) {
+        self.step = h;
+        let tol = self.tolerance(time);
+        while self.held.back().is_some_and(|h| h.time >= time - tol) {
             self.held.pop_back(); // a step redone from an earlier time replaces it
         }
         self.held.push_back(Held { time, value });
-        let reach = time - self.delay + tolerance(time);
+        let reach = time - self.delay + tol;
         while self.held.len() > 1 && self.held[1].time <= reach {
             self.held.pop_front();
         }
@@ -57,7 +63,7 @@ impl DelayLine {
     /// The delayed command in force at `t` (the input itself counts once its time is
     /// reached: read at a switch instant, the new value).
     pub fn at(&self, t: f64) -> [f64; 3] {
-        let s = t - self.delay + tolerance(t);
+        let s = t - self.delay + self.tolerance(t);
         match self.held.partition_point(|h| h.time <= s) {
             0 => self.before,
             i => self.held[i - 1].value,
@@ -66,7 +72,7 @@ impl DelayLine {
 
     /// The instants in (from, to) where the delayed command switches, in order.
     pub fn switches(&self, from: f64, to: f64) -> impl Iterator<Item = f64> + '_ {
-        let (lo, hi) = (from + tolerance(from), to - tolerance(to));
+        let (lo, hi) = (from + self.tolerance(from), to - self.tolerance(to));
         let first = self.held.partition_point(|h| h.time + self.delay <= lo);
         self.held
             .range(first..)
@@ -82,13 +88,13 @@ mod tests {
     #[test]
     fn reads_lag_by_the_delay_and_start_from_before() {
         let mut d = DelayLine::new(0.0025);
-        d.push(0.0, [0.5; 3]);
-        d.push(0.001, [1.0; 3]);
+        d.push(0.0, 0.001, [0.5; 3]);
+        d.push(0.001, 0.001, [1.0; 3]);
         assert_eq!(d.at(0.0024)[0], 0.0);
         assert_eq!(d.at(0.0026)[0], 0.5);
         assert_eq!(d.at(0.0035)[0], 1.0);
         for k in 2..10 {
-            d.push(k as f64 * 1e-3, [k as f64; 3]);
+            d.push(k as f64 * 1e-3, 1e-3, [k as f64; 3]);
         }
         assert_eq!(d.at(0.009)[0], 6.0);
         assert_eq!(d.at(0.0115)[0], 9.0);
@@ -102,11 +108,32 @@ mod tests {
         let mut d = DelayLine::new(0.002);
         let mut t = 0.0;
         for k in 0..100 {
-            d.push(t, [k as f64; 3]);
+            d.push(t, 0.001, [k as f64; 3]);
             t += 0.001; // accumulates rounding
         }
         assert_eq!(d.at(t)[0], 98.0);
         assert_eq!(d.switches(t - 0.001, t).count(), 0);
         assert!(d.held.len() <= 4);
+    }
+
+    #[test]
+    fn far_from_zero_or_with_tiny_steps_every_command_is_delayed_by_the_delay() {
+        // start time, step, delay: the relative tolerance alone merged these steps.
+        for (t0, h, delay) in [
+            (1e6, 1e-3, 5e-3),
+            (1e7, 1e-3, 5e-3),
+            (1e5, 1e-4, 5e-4),
+            (1e4, 1e-5, 5e-5),
+            (0.0, 2e-10, 1e-9),
+        ] {
+            let mut d = DelayLine::new(delay);
+            for k in 0..40 {
+                let t = t0 + k as f64 * h;
+                d.push(t, h, [k as f64 + 1.0; 3]);
+                let due = k as f64 - (delay / h).round();
+                let want = if due < 0.0 { 0.0 } else { due + 1.0 };
+                assert_eq!(d.at(t)[0], want, "t0 {t0} h {h} step {k}");
+            }
+        }
     }
 }

@@ -103,7 +103,7 @@ fn allowed(func: &str) -> &'static [MePhase] {
             &[M::Instantiated, M::Event, M::Stopping]
         }
         // providesEvaluateDiscreteStates = false: ignored in Event Mode (2.3.5).
-        "fmi3EvaluateDiscreteStates" => &[M::Event],
+        "fmi3EvaluateDiscreteStates" => &[M::Event, M::Stopping],
         "fmi3EnterInitializationMode" => &[M::Instantiated],
         "fmi3ExitInitializationMode" => &[M::Initialization],
         "fmi3Terminate" => &[M::Event, M::ContinuousTime, M::Stopping],
@@ -116,6 +116,7 @@ fn allowed(func: &str) -> &'static [MePhase] {
             M::Instantiated,
             M::Initialization,
             M::Event,
+            M::Stopping,
             M::ContinuousTime,
         ],
         // Continuous-Time Mode -> Event Mode.
@@ -123,7 +124,7 @@ fn allowed(func: &str) -> &'static [MePhase] {
         "fmi3CompletedIntegratorStep" | "fmi3SetContinuousStates" | "fmi3SetTime" => {
             &[M::ContinuousTime]
         }
-        "fmi3UpdateDiscreteStates" | "fmi3EnterContinuousTimeMode" => &[M::Event],
+        "fmi3UpdateDiscreteStates" | "fmi3EnterContinuousTimeMode" => &[M::Event, M::Stopping],
         f => panic!("{f}"),
     }
 }
@@ -178,9 +179,18 @@ pub fn every_function_in_every_me_state() {
             let i = in_me_phase(&f, phase);
             let status = unsafe { call(&f.api, i.c, func) };
             let errors = i.errors();
+            // After terminateSimulation the event update says it again, with a Warning.
+            let want = match phase == M::Stopping && func == "fmi3UpdateDiscreteStates" {
+                true => fmi3Warning,
+                false => fmi3OK,
+            };
             if allowed(func).contains(&phase) {
-                check(status == fmi3OK && errors.is_empty(), || {
-                    format!("fmi3 ME {func} in {phase:?}: {status} (want 0), {errors:?}")
+                let said = match want == fmi3Warning {
+                    true => errors.len() == 1 && errors[0].contains("terminateSimulation"),
+                    false => errors.is_empty(),
+                };
+                check(status == want && said, || {
+                    format!("fmi3 ME {func} in {phase:?}: {status} (want {want}), {errors:?}")
                 });
             } else {
                 let named = errors.len() == 1

@@ -13,7 +13,8 @@ const NX: usize = 6;
 const NZ: usize = 1;
 
 /// The states of the ME state machine this FMU can reach (FMI 2.0 and 3.0 alike).
-/// `Stopping` is Event Mode after an event update that set terminateSimulation; `Failed`
+/// `Stopping` is Event Mode after an event update that set terminateSimulation (every Event
+/// Mode call stays allowed there, FMI 2.0 section 3.2.3: the importer should terminate); `Failed`
 /// is where an error leaves the instance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MePhase {
@@ -137,11 +138,12 @@ fn allowed(func: &str) -> &'static [MePhase] {
             M::Instantiated,
             M::Initialization,
             M::Event,
+            M::Stopping,
             M::ContinuousTime,
         ],
-        "fmi2EnterEventMode" => &[M::Event, M::ContinuousTime],
+        "fmi2EnterEventMode" => &[M::Event, M::Stopping, M::ContinuousTime],
         "fmi2CompletedIntegratorStep" | "fmi2SetContinuousStates" => &[M::ContinuousTime],
-        "fmi2NewDiscreteStates" | "fmi2EnterContinuousTimeMode" => &[M::Event],
+        "fmi2NewDiscreteStates" | "fmi2EnterContinuousTimeMode" => &[M::Event, M::Stopping],
         // Event Mode only for an FMU without continuous states.
         "fmi2SetTime" => &[M::ContinuousTime],
         f => panic!("{f}"),
@@ -192,9 +194,18 @@ pub fn every_function_in_every_me_state() {
             let i = in_me_phase(&f, phase);
             let status = unsafe { call(&f.api, i.c, func) };
             let errors = i.errors();
+            // After terminateSimulation the event update says it again, with a Warning.
+            let want = match phase == M::Stopping && func == "fmi2NewDiscreteStates" {
+                true => fmi2Warning,
+                false => fmi2OK,
+            };
             if allowed(func).contains(&phase) {
-                check(status == fmi2OK && errors.is_empty(), || {
-                    format!("ME {func} in {phase:?}: {status} (want 0), {errors:?}")
+                let said = match want == fmi2Warning {
+                    true => errors.len() == 1 && errors[0].contains("terminateSimulation"),
+                    false => errors.is_empty(),
+                };
+                check(status == want && said, || {
+                    format!("ME {func} in {phase:?}: {status} (want {want}), {errors:?}")
                 });
             } else {
                 let named = errors.len() == 1

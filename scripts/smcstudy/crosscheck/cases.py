@@ -6,8 +6,9 @@ Where a result is read. An importer's Co-Simulation loop sets the inputs of t_k,
 fmi2DoStep(t_k, h) and records the outputs at t_k+1, before it sets the inputs of t_k+1 (fmpy,
 and the loop the rules' Compliance Checker runs). So row 0 is the output after initialization
 with the inputs of t_0, and row k+1 the output at t_k+1 from the inputs of t_k and the state
-after the step: for the feedthrough models (the controllers, the Sensor) that is the value the
-references compute below, not the one the same model gives once the inputs of t_k+1 are set.
+after the step: for the controllers that is the value the references compute below, not the one
+the same model gives once the inputs of t_k+1 are set; the Sensor reports there the sample it
+took of the inputs of t_k (docs/spec.md section 6).
 
 Inputs. The plant's and the Actuator's inputs are torques held over each step: steps at the
 communication points, written as two rows at the same time (the rules' example), the value
@@ -174,18 +175,15 @@ def sensor():
     times, q, dq = loop["time"], loop["q"], loop["dq"]
     kw = dict(counts=int(p["counts"]), noise_q=p["noise_q"], noise_dq=p["noise_dq"], seed=int(p["seed"]),
               delay=int(p["delay"]), velocity=int(p["velocity"]), filter=p["filter"])
-    rows = [aref.sensor(times[:1], q[:1], dq[:1], **kw)[-1]]
-    for k in range(len(times) - 1):  # row k+1: the sample of t_k+1 taken on the inputs of t_k
-        qs, dqs = np.vstack([q[:k + 1], q[k:k + 1]]), np.vstack([dq[:k + 1], dq[k:k + 1]])
-        rows.append(aref.sensor(times[:k + 2], qs, dqs, **kw)[-1])
-    rows = np.array(rows)
+    samples = aref.sensor(times, q, dq, **kw)
+    rows = np.vstack([samples[:1], samples[:-1]])  # row k+1: sample k, of the inputs of t_k
     d = 2 * math.pi / kw["counts"]
     margin = float(np.abs(np.abs(q / d) % 1.0 - 0.5).min() * d)
     notes = [f"Inputs: q and dq of the study's nominal closed loop of {LOOP_LAW} (h = {CONTROL_STEP} s), one row "
              "per communication point.",
              "Reference: fmu-tests/parasitic_reference.py at the start values (4096 counts, no noise, the rate "
-             "from the quantized angle through the 2 ms filter); row k+1 is the sample of t_k+1 taken on the "
-             "inputs of t_k, as read after the step.",
+             "from the quantized angle through the 2 ms filter); row k+1 is sample k, of the inputs of t_k, "
+             "taken by the step from t_k and read after it (row 0: sample 0, after initialization).",
              f"Smallest distance of an input angle to a rounding boundary: {margin:.3g} rad."]
     ref = {**columns("q_meas", rows[:, :3]), **columns("dq_meas", rows[:, 3:])}
     return Case("Sensor", ("cs",), CONTROL_STEP, SENSOR_STOP, times, {**columns("q", q), **columns("dq", dq)},

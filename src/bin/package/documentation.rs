@@ -40,8 +40,13 @@ pub fn documentation(
         w.create_element("body").write_inner_content(|w| -> std::io::Result<()> {
             w.create_element("h1").write_text_content(BytesText::new(info.identifier))?;
             w.create_element("p").write_text_content(BytesText::new(info.description))?;
+            let interfaces = match info.model_exchange {
+                true => "Co-Simulation and Model Exchange",
+                false => "Co-Simulation",
+            };
+            let token = if version == 2 { "GUID" } else { "instantiation token" };
             w.create_element("p").write_text_content(BytesText::new(&format!(
-                "FMI {version}.0 Co-Simulation, version {}, GUID {}. Default experiment: {} s to {} s, communication step {} s.",
+                "FMI {version}.0 {interfaces}, version {}, {token} {}. Default experiment: {} s to {} s, communication step {} s.",
                 info.version, info.guid, info.default_experiment.start, info.default_experiment.stop, info.default_experiment.step
             )))?;
             w.create_element("h2").write_text_content(BytesText::new("Equations"))?;

@@ -1,8 +1,8 @@
 //! FMI 2.0's state machines, Co-Simulation (section 4.2.4) and Model Exchange (section
 //! 3.2.3): in which phases each group of functions may be called, and the standard's names
-//! for the phases and types. In Model Exchange, StepFailed is Event Mode after an event
-//! update that set terminateSimulation: only getting values, FMU states, fmi2Terminate and
-//! fmi2Reset remain.
+//! for the phases and types. In Model Exchange an event update that sets
+//! terminateSimulation leaves the instance in Event Mode, where every Event Mode call stays
+//! allowed (the importer should terminate); StepFailed is a Co-Simulation state.
 
 use crate::fmi::instance::Phase::{self, *};
 use crate::fmi::instance::{Rules, Status};

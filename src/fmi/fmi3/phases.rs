@@ -89,8 +89,9 @@ pub static RULES: Rules = CO_SIMULATION;
 
 /// Model Exchange (section 3.2, and the common states of section 2.3): Event Mode after
 /// Initialization Mode and every event update, Continuous-Time Mode between events.
-/// StepFailed is Event Mode after an event update that set terminateSimulation: only
-/// getting values, FMU states, fmi3Terminate and fmi3Reset remain.
+/// An event update that sets terminateSimulation leaves the instance in Event Mode (the
+/// importer should terminate); StepFailed is not reached in Model Exchange, and the lists
+/// name it only for FMU states saved by earlier versions.
 pub mod me {
     use super::*;
     // FMI 3.0's Model Exchange states allow the same calls as FMI 2.0's, but for

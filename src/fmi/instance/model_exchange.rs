@@ -22,8 +22,11 @@ pub struct EventInfo {
 }
 
 impl Instance {
-    /// The model's event update at the current time; a stop logs why and leaves only
-    /// Terminate (the StepFailed phase: "the simulation must end here").
+    /// The model's event update at the current time. A stop logs why and reports
+    /// terminateSimulation; the instance stays in Event Mode, as the standard's state
+    /// machine has no other state for it (FMI 2.0 section 3.2.3, FMI 3.0 section 3.2): the
+    /// importer should call Terminate, and every Event Mode call stays allowed meanwhile
+    /// (an evaluation the model cannot make there returns Discard, as anywhere).
     pub(super) fn event_update(&mut self, func: &str) -> Check<EventInfo> {
         let u = self.model.event(&mut self.vars, self.time);
         self.dirty = true;
@@ -33,7 +36,6 @@ impl Instance {
                 "logStatusWarning",
                 &format!("{func}: terminateSimulation at t = {}: {why}", self.time),
             );
-            self.phase = Phase::StepFailed;
             return Ok(EventInfo {
                 terminate: true,
                 next_time: None,

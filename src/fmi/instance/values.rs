@@ -2,6 +2,7 @@
 //! in which state, value checks, and bringing outputs up to date before they are read.
 
 use super::{Check, Instance, Phase, Status};
+use crate::fmt::Num;
 use crate::model::{Causality, DynModel, ModelInfo, VarInfo, VarType, Variability, TIME};
 use std::ops::Range;
 
@@ -344,27 +345,33 @@ impl Instance {
     /// Checks a value for variable `v`: finite, declared range, then the model's own check.
     fn check_value(&self, v: &VarInfo, x: f64) -> Result<(), String> {
         if !x.is_finite() {
-            return Err(format!("'{}' = {x} is not a finite number", v.name));
+            return Err(format!("'{}' = {} is not a finite number", v.name, Num(x)));
         }
         if let Some(min) = v.min {
             if x < min {
                 return Err(format!(
-                    "'{}' = {x} is below its minimum {min} ({})",
-                    v.name, v.description
+                    "'{}' = {} is below its minimum {} ({})",
+                    v.name,
+                    Num(x),
+                    Num(min),
+                    v.description
                 ));
             }
         }
         if let Some(max) = v.max {
             if x > max {
                 return Err(format!(
-                    "'{}' = {x} is above its maximum {max} ({})",
-                    v.name, v.description
+                    "'{}' = {} is above its maximum {} ({})",
+                    v.name,
+                    Num(x),
+                    Num(max),
+                    v.description
                 ));
             }
         }
         self.model
             .check(v.vr, x)
-            .map_err(|e| format!("'{}' = {x}: {e}", v.name))
+            .map_err(|e| format!("'{}' = {}: {e}", v.name, Num(x)))
     }
 
     /// Whether this call may take a fast path: allowed in this phase and not traced
@@ -394,7 +401,10 @@ impl Instance {
         for (&vr, &x) in vrs.iter().zip(values) {
             self.vars.set(vr as usize, x);
         }
-        self.dirty |= !vrs.is_empty();
+        if !vrs.is_empty() {
+            self.dirty = true;
+            self.model.values_set();
+        }
         Status::Ok
     }
 
@@ -441,7 +451,7 @@ impl Instance {
     {
         let args = || {
             let values: Vec<String> = (0..vrs.clone().count())
-                .map(|i| value(i).map_or_else(|e| e, |x| x.to_string()))
+                .map(|i| value(i).map_or_else(|e| e, |x| Num(x).to_string()))
                 .collect();
             format!(
                 "vr = {:?}, value = [{}]",
@@ -478,6 +488,7 @@ impl Instance {
         }
         if any {
             self.dirty = true;
+            self.model.values_set();
         }
         Status::Ok
     }
