@@ -9,6 +9,9 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "scripts"))
 FMU_DIR = HERE.parent / "target" / "fmu"
 SCRIPTS = HERE.parent / "scripts"
+# The subprocesses (`python -m smcstudy`, Dask's workers) find the package too, installed or not:
+# a plain `pytest fmu-tests` works as docs/tests.md says.
+os.environ["PYTHONPATH"] = os.pathsep.join([str(SCRIPTS)] + [p for p in [os.environ.get("PYTHONPATH")] if p])
 
 
 def cli(*args):

@@ -41,3 +41,41 @@ def test_a_run_of_no_steps_is_refused_by_the_library_too():
     from smcstudy.engines import engines
     with pytest.raises(ValueError, match="at least one step"):
         engines.run("libcosim-osp", "SMC", stop=-1.0)
+
+
+def helped(args, env):
+    r = subprocess.run(cli(*args), capture_output=True, text=True, env=env, timeout=120, cwd=cosim.ROOT)
+    assert r.returncode == 0 and r.stderr == "", (args, r.stderr[-2000:])
+    return r.stdout
+
+
+@pytest.fixture(scope="module")
+def unpackaged(tmp_path_factory):
+    """A checkout where nothing has been packaged yet: the sources the package reads, no target/."""
+    root = tmp_path_factory.mktemp("unpackaged")
+    for name in ("modelDescription", "Cargo.toml", "README.md", "docs", "results", "fmu-tests"):
+        (root / name).symlink_to(cosim.ROOT / name)
+    return {**cli_env(), "SMCSTUDY_ROOT": str(root)}
+
+
+@pytest.mark.parametrize("packaged", [True, False], ids=["packaged", "before-packaging"])
+@pytest.mark.parametrize("command", sorted(COMMANDS))
+def test_every_commands_help_is_its_own_before_and_after_packaging(command, packaged, unpackaged):
+    """`study --help` printed the sweep's usage, and `study` and `parasitic` crashed on a
+    missing FMU before anything was packaged."""
+    out = helped([command, "--help"], cli_env() if packaged else unpackaged)
+    assert out.startswith(f"usage: python -m smcstudy {command}"), out[:200]
+
+
+def test_the_console_script_and_the_version():
+    """`pip install ./scripts` gives the `smcstudy` command; its version is the crate's."""
+    import pathlib
+    import re
+    import sys
+    import smcstudy
+    script = pathlib.Path(sys.executable).parent / "smcstudy"
+    assert script.is_file(), "scripts/venv.sh installs the package (pip install -e ./scripts)"
+    r = subprocess.run([str(script), "--help"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and "study" in r.stdout
+    cargo = (cosim.ROOT / "Cargo.toml").read_text()
+    assert smcstudy.__version__ == re.search(r'^version = "(.*)"$', cargo, re.M).group(1)

@@ -12,6 +12,7 @@ import signal
 import socket
 import subprocess
 import sys
+import sysconfig
 import time
 
 import numpy as np
@@ -26,6 +27,7 @@ from smcstudy.sweep import sweep_grid
 import rerun_rows
 from conftest import cli, cli_env
 DASK = os.path.join(os.path.dirname(sys.executable), "dask")
+DASK_CMD = [sys.executable, "-S", DASK]
 ARGS = ["--laws", "SMC", "SaturationSMC", "--mc", "4", "--budget", "24", "--rounds", "3", "--batch", "1",
         "--heldout", "0"]
 LIMIT = 240  # s, for anything the test waits for
@@ -38,8 +40,11 @@ def free_port():
 
 
 def bare_env():
-    """No path to the project's code: the workers must get it from the client."""
+    """No path to the project's code: the workers must get it from the client. They run under
+    `python -S` (DASK_CMD) with the venv's packages on PYTHONPATH: without `site`, the .pth file
+    of the editable install of smcstudy (scripts/venv.sh) is not read."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = sysconfig.get_paths()["purelib"]
     return env
 
 
@@ -47,7 +52,7 @@ def bare_env():
 def cluster(tmp_path):
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
-    procs = [subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+    procs = [subprocess.Popen([*DASK_CMD, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
                               cwd=tmp_path, env=bare_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     time.sleep(1.0)
     workers = []
@@ -55,7 +60,7 @@ def cluster(tmp_path):
         d = tmp_path / f"worker-{name}"
         d.mkdir()
         # No nanny: a killed worker stays dead (a nanny would start a new one).
-        w = subprocess.Popen([DASK, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+        w = subprocess.Popen([*DASK_CMD, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
                               "--name", name, "--local-directory", str(d)],
                              cwd=d, env=bare_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         workers.append(w)
@@ -268,13 +273,13 @@ class _ClusterProcs:
         d.mkdir()
         port = free_port()
         self.address = f"tcp://127.0.0.1:{port}"
-        self.procs = [subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+        self.procs = [subprocess.Popen([*DASK_CMD, "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                         "--no-dashboard"], cwd=d, env=bare_env(),
                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
         time.sleep(1.0)
         for name in ("a", "b"):
             self.procs.append(subprocess.Popen(
-                [DASK, "worker", self.address, "--nthreads", "1", "--no-dashboard", "--name", name,
+                [*DASK_CMD, "worker", self.address, "--nthreads", "1", "--no-dashboard", "--name", name,
                  "--local-directory", str(d / name)], cwd=d, env=bare_env(),
                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
 

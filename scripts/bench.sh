@@ -31,6 +31,6 @@ SMC_FMU_BASELINE="$baseline/target/release/libsmc_fmu.so" SMC_FMU_BASELINE_REV="
   cargo bench --bench fmu_abi
 cp target/bench-results.md target/bench.md
 # The portable builds against each other: linux64 and win64 (under Wine) through the C importer.
-{ echo; "$PY" -m smcstudy bench-platforms; } >> target/bench.md
-"$PY" -m smcstudy block bench target/bench.md
+{ echo; "$SMCSTUDY" bench-platforms; } >> target/bench.md
+"$SMCSTUDY" block bench target/bench.md
 echo "wrote the bench block of docs/performance.md (and results/blocks/bench.md)"

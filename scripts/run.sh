@@ -14,12 +14,12 @@ t_setup=$((SECONDS - t0))
 echo "== packaging the FMUs"
 t1=$SECONDS
 cargo run --release --bin package 2>&1 | tee -a "$log"
-"$PY" -m smcstudy capabilities
+"$SMCSTUDY" capabilities
 t_package=$((SECONDS - t1))
 echo "== running the study"
-"$PY" -m smcstudy study "$@" 2>&1 | tee -a "$log"
+"$SMCSTUDY" study "$@" 2>&1 | tee -a "$log"
 t2=$SECONDS
-"$PY" -m smcstudy cross-check 2>&1 | tee -a "$log"
+"$SMCSTUDY" cross-check 2>&1 | tee -a "$log"
 t_cross=$((SECONDS - t2))
 echo
 echo "== where the main job's time went (s)"

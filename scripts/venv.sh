@@ -6,16 +6,17 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$root/.venv"
 req="$root/scripts/requirements.txt"
 constraints="$root/scripts/constraints.txt"
+project="$root/scripts/pyproject.toml"
 stamp="$venv/.requirements"
-if [ ! -x "$venv/bin/python" ] || ! cat "$req" "$constraints" | cmp -s - "$stamp"; then
+if [ ! -x "$venv/bin/smcstudy" ] || ! cat "$req" "$constraints" "$project" | cmp -s - "$stamp"; then
   echo "== setting up the Python environment in .venv"
   python3 -m venv "$venv"
   "$venv/bin/python" -m pip install --quiet --upgrade pip
   "$venv/bin/python" -m pip install --quiet -r "$req"
-  cat "$req" "$constraints" >"$stamp"
+  # The study side, editable: `smcstudy --help` (or `python -m smcstudy`) from this checkout.
+  "$venv/bin/python" -m pip install --quiet --no-deps -e "$root/scripts"
+  cat "$req" "$constraints" "$project" >"$stamp"
 fi
 PY="$venv/bin/python"
-export PY
-# The study side is the package scripts/smcstudy: `"$PY" -m smcstudy --help`.
-PYTHONPATH="$root/scripts${PYTHONPATH:+:$PYTHONPATH}"
-export PYTHONPATH
+SMCSTUDY="$venv/bin/smcstudy"
+export PY SMCSTUDY

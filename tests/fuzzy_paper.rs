@@ -11,13 +11,13 @@ use smc_fmu::fuzzy::{pd_like_with, OutputSupport};
 /// Fine enough that the grid's error is far below the paper's printed 3 decimals.
 const FINE: usize = 100_001;
 
-/// Table 2, row de = -0.6: (e, F) as printed.
+/// Table 2, row de = -0.6: (e, F) with the digits the paper prints.
 const ROW: [(f64, f64); 6] = [
     (-0.06, 0.923),
-    (-0.04, 0.889),
+    (-0.04, 0.888),
     (-0.02, 0.635),
     (0.0, 0.619),
-    (0.02, 0.465),
+    (0.02, 0.464),
     (0.04, 0.222),
 ];
 
@@ -27,12 +27,19 @@ fn table_2_inside_is_the_universe_cut_at_its_printed_digits() {
     for (e, paper) in ROW {
         let got = f.infer(e, -0.6, 101);
         // The engine's default, 101 points: within the paper's rounding (half a unit of
-        // its last digit) plus 1e-3 of grid error (0.889 and 0.465 print as 0.888, 0.464).
+        // its last digit) plus 1e-3 of the discrete centroid's grid error.
         assert!(
             (got - paper).abs() < 1.5e-3,
             "F({e}, -0.6) = {got}, Table 2 {paper}"
         );
     }
+    // The fit is the 101-point discrete centroid's: the continuous one (the limit of a fine
+    // grid) is off the printed digits by more than their rounding in some cells.
+    let limit_off = ROW
+        .iter()
+        .filter(|(e, paper)| (f.infer(*e, -0.6, FINE) - paper).abs() > 5e-4)
+        .count();
+    assert!(limit_off > 0, "the continuous centroid fits Table 2 too");
     // The full-triangle reading is far off there: it is not what Table 2 computed.
     let full = pd_like_with(OutputSupport::FullSets);
     let off = ROW

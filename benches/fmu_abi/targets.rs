@@ -1,16 +1,16 @@
-//! Issue 14's performance targets, and the same targets carried over to the machine that
-//! runs the benchmark: the issue set absolute limits on its own VM, beside what the
+//! The performance targets, and the same targets carried over to the machine that
+//! runs the benchmark: they are absolute limits on a reference VM, beside what the
 //! baseline a76c471 took there, so a limit is also a ratio to the baseline, which a run
 //! that measures both builds can check on any machine.
 
-/// One of issue 14's limits.
+/// One of the performance limits (set on a reference VM, where a76c471 was timed).
 #[derive(Clone, Copy)]
 pub struct Target {
     /// The path, as the before/now table names it.
     pub what: &'static str,
     pub unit: &'static str,
     pub limit: f64,
-    /// What a76c471 took on the issue's VM, where the issue's table gives it.
+    /// What a76c471 took on the reference VM, where it was timed there.
     pub issue_before: Option<f64>,
 }
 
@@ -90,7 +90,7 @@ pub fn scaled_targets(measured: &[(Target, f64, f64)], rev: &str) -> Vec<String>
     }
     let machine = (factors.iter().map(|f| f.ln()).sum::<f64>() / factors.len() as f64).exp();
     let mut out = vec![
-        format!("| target of issue 14, carried to this machine by {rev}'s speed here | {rev} on the issue's VM | {rev} here | limit there | limit here | now | verdict |"),
+        format!("| target, carried to this machine by {rev}'s speed here | {rev} on the reference VM | {rev} here | limit there | limit here | now | verdict |"),
         "|---|---|---|---|---|---|---|".into(),
     ];
     for (t, n, b) in measured {
@@ -109,7 +109,7 @@ pub fn scaled_targets(measured: &[(Target, f64, f64)], rev: &str) -> Vec<String>
     }
     out.push(String::new());
     out.push(format!(
-        "{rev} runs here at {machine:.2} times its time on the issue's VM (geometric mean over the {} paths the issue timed it on); a path the issue did not time is carried over by that factor.",
+        "{rev} runs here at {machine:.2} times its time on the reference VM (geometric mean over the {} paths timed there); a path not timed there is carried over by that factor.",
         factors.len()
     ));
     out

@@ -10,7 +10,24 @@
 
 One command line: `python -m smcstudy --help`."""
 
+import os
 import pathlib
 
-# The repository: scripts/smcstudy/ is two levels below it.
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+# The crate's version (Cargo.toml; fmu-tests/test_cli.py holds them equal).
+__version__ = "0.2.0"
+
+
+def _root():
+    """The smc-fmu checkout the package works in (its FMUs in target/, results/ beside):
+    $SMCSTUDY_ROOT if set; else the checkout this package lies in (an editable install, or
+    PYTHONPATH=scripts); else the current directory (a plain `pip install ./scripts`, run
+    from the checkout)."""
+    if os.environ.get("SMCSTUDY_ROOT"):
+        return pathlib.Path(os.environ["SMCSTUDY_ROOT"]).resolve()
+    here = pathlib.Path(__file__).resolve().parents[2]
+    if (here / "modelDescription").is_dir():
+        return here
+    return pathlib.Path.cwd().resolve()
+
+
+ROOT = _root()

@@ -1,5 +1,6 @@
-"""The study side's one command line: `python -m smcstudy <command> [options]` (with
-`scripts/` on PYTHONPATH, as scripts/run.sh and scripts/test.sh set it).
+"""The study side's one command line: `smcstudy <command> [options]`, or
+`python -m smcstudy <command> [options]` (installed by `pip install -e ./scripts`, as
+scripts/venv.sh does; or with `scripts/` on PYTHONPATH).
 
     study          the comparison study and the gain sweep into results/ (the main job's)
     sweep          the gain sweep alone, here or on a Dask cluster (--scheduler ADDRESS)
@@ -43,5 +44,10 @@ def main(argv):
     return getattr(importlib.import_module(module), function)(rest) or 0
 
 
-if __name__ == "__main__":
+def console():
+    """The console script `smcstudy` (scripts/pyproject.toml)."""
     sys.exit(main(sys.argv[1:]))
+
+
+if __name__ == "__main__":
+    console()

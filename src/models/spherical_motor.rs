@@ -240,7 +240,7 @@ impl Model for SphericalMotor {
             let n = substep_count(seg_end - t, max_substep);
             let dt = (seg_end - t) / n as f64;
             // The band-limited disturbance is sampled at each substep's midpoint (an error
-            // of dt^2 / 24 times its second derivative in the substep's impulse).
+            // of dt^3 / 24 times its second derivative in the substep's impulse).
             let mut wave = d.wave().map(|w| w.phasors(t + 0.5 * dt, dt));
             let mut f = tau + dist;
             for i in 0..n {

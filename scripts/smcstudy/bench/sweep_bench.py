@@ -41,7 +41,10 @@ TINY_ARGS = ["--laws", "SMC", "--budget", "2", "--rounds", "1", "--mc", "2", "--
 
 def loop_for(law):
     d = pathlib.Path(tempfile.mkdtemp())
-    with zipfile.ZipFile(orchestrations.container_path(law)) as z:
+    path = orchestrations.container_path(law)
+    if not path.is_file():  # the main job makes it; after packaging alone it is not there yet
+        orchestrations.build_container(law)
+    with zipfile.ZipFile(path) as z:
         z.extractall(d)
     return sweep_worker.Loop(d)
 

@@ -48,8 +48,9 @@ def scenario_parameters(scenario):
 
 
 def start_values(name):
-    """The start value of every variable of FMU `name`, by variable name."""
-    md = read_model_description(str(fmu(name)))
+    """The start value of every variable of model `name`, by variable name: from its source XML,
+    which the FMI 2.0 FMU carries verbatim (so known before anything is packaged)."""
+    md = read_model_description(str(ROOT / "modelDescription" / f"{name}.xml"))
     out = {}
     for v in md.modelVariables:
         if v.start is not None:

@@ -346,7 +346,9 @@ def chatter_summary(predicted, parasitic_lines):
 def main(argv):
     """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
     # The sweep's options, checked before anything runs or is written (--help ends here).
-    args = sweep.parse(["--fresh"] + list(argv))
+    args = sweep.parse(["--fresh"] + list(argv), prog="python -m smcstudy study", description=(
+        "The main job's study: every controller's closed loops, the figures, the engines, the chattering tables, "
+        "then the gain sweeps (ideal loop and drive), into results/. The options are the gain sweep's."))
     drive_args = [sweep.parse(drive_sweep_options(args, h, a)) for h, a in DRIVE_CASES]
     t0, started = time.perf_counter(), time.time()
     say("== closed loops (8 s at 1 ms)")

@@ -48,8 +48,8 @@ FIELDS = (["run_id", "scenario", "law", "point", "default", "mc", "plant"] + swe
 TEXT = ("run_id", "scenario", "law", "status", "condition")
 
 
-def parse(argv):
-    p = Parser(prog="python -m smcstudy sweep", description=__doc__.split("\n\n")[0])
+def parse(argv, prog="python -m smcstudy sweep", description=None):
+    p = Parser(prog=prog, description=description or __doc__.split("\n\n")[0])
     p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
     p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
     p.add_argument("--laws", nargs="+", default=cosim.CONTROLLERS, choices=cosim.CONTROLLERS)
