@@ -10,6 +10,8 @@ mod checks;
 mod description;
 #[path = "src/codegen/fmi3.rs"]
 mod fmi3;
+#[path = "src/codegen/layout.rs"]
+mod layout;
 #[path = "src/codegen/tables.rs"]
 mod tables;
 

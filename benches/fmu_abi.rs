@@ -278,7 +278,8 @@ fn cpu() -> String {
 fn targets_met(md: &str) -> Vec<String> {
     let verdict = |ok: bool| if ok { "met" } else { "NOT met" };
     let mut out = vec![
-        "| target the reference VM's table does not carry | measured | limit | verdict |".to_string(),
+        "| target the reference VM's table does not carry | measured | limit | verdict |"
+            .to_string(),
         "|---|---|---|---|".to_string(),
     ];
     let mut push = |what: &str, x: f64, unit: &str, limit: f64| {

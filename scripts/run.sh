@@ -21,6 +21,7 @@ echo "== running the study"
 t2=$SECONDS
 "$SMCSTUDY" cross-check 2>&1 | tee -a "$log"
 t_cross=$((SECONDS - t2))
+"$SMCSTUDY" dist 2>&1 | tee -a "$log"
 echo
 echo "== where the main job's time went (s)"
 echo "  setup (Python venv, Debian packages, cross toolchains): $t_setup"
@@ -31,5 +32,6 @@ echo "  the FMI Cross-Check tree: $t_cross"
 echo "  total: $((SECONDS - t0))"
 echo "== what it wrote"
 echo "  target/fmu/: $(find target/fmu -maxdepth 2 -name '*.fmu' | wc -l) FMUs (FMI 2.0 and 3.0, and the container FMUs), SSP files and OSP folders"
+echo "  target/dist/: the downloadable FMU set ($(ls target/dist))"
 echo "  target/cross-check/: the FMI Cross-Check submission, $(find target/cross-check/fmus -name '*.fmu' | wc -l) FMU folders (docs/conformance.md)"
 echo "  results/: $(git status --porcelain -- results | wc -l) files changed or new against the commit ($(find results -type f | wc -l) in all, traces included)"

@@ -9,6 +9,13 @@
 # The host Rust toolchain rust-toolchain.toml names: the machine's stable one when that is
 # the same version (linked under the version's name, nothing downloaded), else from rustup.
 host_rust="$(sed -n 's/^channel = "\(.*\)"$/\1/p' "$(dirname "${BASH_SOURCE[0]}")/../rust-toolchain.toml")"
+# A link made earlier follows the stable toolchain: after `rustup update` it would silently be
+# another compiler. Such a link is dropped (and made again, or the version installed).
+linked="$(rustup toolchain list -v | sed -n "s/^\($host_rust-[^ ]*\).*/\1/p" | head -n1)"
+if [ -n "$linked" ] && ! rustup run "$linked" rustc --version | grep -q "^rustc $host_rust "; then
+  echo "== $linked is no longer rustc $host_rust (a link to an updated stable): removing it"
+  rm -f "$(rustup run stable rustc --print sysroot | xargs dirname)/$linked"
+fi
 if ! rustup toolchain list | grep -q "^$host_rust-"; then
   stable_dir="$(rustup run stable rustc --print sysroot)"
   if "$stable_dir/bin/rustc" --version | grep -q "^rustc $host_rust "; then

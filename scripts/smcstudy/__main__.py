@@ -5,13 +5,14 @@ scripts/venv.sh does; or with `scripts/` on PYTHONPATH).
     study          the comparison study and the gain sweep into results/ (the main job's)
     sweep          the gain sweep alone, here or on a Dask cluster (--scheduler ADDRESS)
     engines        one loop in libcosim or Ecos
-    capabilities   README's capability table from the packaged FMUs
+    capabilities   the capability table of docs/platforms.md from the packaged FMUs
     block          rewrite a generated block of README.md or docs/ from a file
     bench-sweep    the sweep benchmark (docs/sweep.md)
     bench-platforms  the closed loop in the C importer, linux64 and win64 under Wine
     prediction     the describing-function prediction of chattering against the loop
     parasitic      every law with the Actuator and Sensor FMUs in the loop, against the ideal loop
     cross-check    the FMI Cross-Check submission of the FMUs (target/cross-check, docs/conformance.md)
+    dist           the downloadable FMU set with SHA256SUMS, the docs as HTML and the CHANGELOG (target/dist)
 
 Each command has its own --help."""
 
@@ -28,6 +29,7 @@ COMMANDS = {
     "prediction": ("smcstudy.chatter.prediction", "main"),
     "parasitic": ("smcstudy.chatter.parasitic", "main"),
     "cross-check": ("smcstudy.crosscheck.tree", "main"),
+    "dist": ("smcstudy.reports.dist", "main"),
 }
 
 

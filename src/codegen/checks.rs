@@ -210,8 +210,9 @@ fn check_authorship(file: &str, md: &Fmi) {
             "license",
             md.license.as_str(),
             format!(
-                "{} (see documentation/LICENSE.txt)",
-                env!("CARGO_PKG_LICENSE")
+                "{} (see {})",
+                env!("CARGO_PKG_LICENSE"),
+                crate::layout::LICENSE_2
             ),
         ),
         (

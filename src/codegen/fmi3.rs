@@ -356,7 +356,7 @@ fn header_xml(m: &Checked, text: &str) -> String {
     writeln!(
         s,
         "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{}\" instantiationToken=\"{}\" description=\"{}\" author=\"{}\" copyright=\"{}\" license=\"{}\" generationTool=\"{} (from modelDescription/{}.xml)\" version=\"{}\" variableNamingConvention=\"structured\">",
-        escape(&md.model_name), escape(&md.guid), escape(&md.description), escape(&md.author), escape(&md.copyright), escape(&md.license), escape(&md.generation_tool), cs.model_identifier, escape(&md.version)
+        escape(&md.model_name), escape(&md.guid), escape(&md.description), escape(&md.author), escape(&md.copyright), escape(md.license.replace(crate::layout::LICENSE_2, crate::layout::LICENSE_3)), escape(&md.generation_tool), cs.model_identifier, escape(&md.version)
     )
     .unwrap();
     // Everything the fmi3 front does not provide is declared so (false / 0). The model

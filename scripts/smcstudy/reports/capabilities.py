@@ -1,7 +1,7 @@
 """The table of what each packaged FMU offers (FMI version, platforms, capability flags),
-read from the FMUs themselves: their modelDescription.xml and the binaries in the archive. Rewrites README's `capabilities` block; the tests check it is current.
+read from the FMUs themselves: their modelDescription.xml and the binaries in the archive. Rewrites the `capabilities` block of docs/platforms.md; the tests check it is current.
 
-    python -m smcstudy capabilities            # rewrite the README block
+    python -m smcstudy capabilities            # rewrite the block of docs/platforms.md
     python -m smcstudy capabilities --print    # only print the table"""
 
 import pathlib
@@ -89,15 +89,15 @@ def table():
 def main(argv):
     from smcstudy.core.cli import Parser
     p = Parser(prog="python -m smcstudy capabilities",
-               description="README's capability table from the packaged FMUs (target/fmu/).")
-    p.add_argument("--print", action="store_true", help="print the table instead of rewriting README's block")
+               description="The capability table of docs/platforms.md from the packaged FMUs (target/fmu/).")
+    p.add_argument("--print", action="store_true", help="print the table instead of rewriting its block")
     args = p.parse_args(argv)
     text = table()
     if args.print:
         print(text)
     else:
         readme.replace_block("capabilities", text)
-        print("README.md: capabilities table rewritten")
+        print("docs/platforms.md: capabilities table rewritten")
 
 
 if __name__ == "__main__":

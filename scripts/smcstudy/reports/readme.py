@@ -17,7 +17,8 @@ README = ROOT / "README.md"
 DOCS = ROOT / "docs"
 BLOCKS = ROOT / "results" / "blocks"
 # Where each generated block lives.
-WHERE = {"capabilities": README, "study": README, "sweep": DOCS / "sweep.md",
+WHERE = {"capabilities": DOCS / "platforms.md", "study": DOCS / "results.md", "answer": README,
+         "sweep": DOCS / "sweep.md",
          "sweep-bench": DOCS / "sweep.md", "bench": DOCS / "performance.md",
          "cross-check": DOCS / "conformance.md"}
 

@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 from smcstudy.chatter import parasitic  # noqa: E402
 from smcstudy.chatter import prediction  # noqa: E402
 from smcstudy.study import computed_torque  # noqa: E402
+from smcstudy.study import answer  # noqa: E402
 from smcstudy.study import drive_answer  # noqa: E402
 from smcstudy.core import conditioning  # noqa: E402
 from smcstudy.core import drive as drive_variant  # noqa: E402
@@ -30,6 +31,7 @@ from smcstudy.core import models  # noqa: E402
 from smcstudy.engines import engine_study  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
 from smcstudy.engines import orchestrations  # noqa: E402
+from smcstudy.reports import readme  # noqa: E402
 from smcstudy.reports import stamp  # noqa: E402
 from smcstudy.study import summary  # noqa: E402
 from smcstudy.sweep import sweep  # noqa: E402
@@ -304,6 +306,12 @@ def drive_folder(step, actuator):
             + drive_variant.tag(actuator, "-"))
 
 
+def from_readme(folder):
+    """A sweep folder as README links it."""
+    folder = pathlib.Path(folder).resolve()
+    return folder.relative_to(cosim.ROOT) if folder.is_relative_to(cosim.ROOT) else folder
+
+
 def drive_setting(step, actuator):
     """'h = 1 ms, mu = 2 ms[, delay = 1 ms]': mu always (its default shown), the rest where set."""
     return f"h = {step * 1e3:g} ms, " + drive_variant.phrase({"mu": cosim.start_values("Actuator")["mu"],
@@ -383,6 +391,10 @@ def main(argv):
         chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h, actuator)
     chatter_lines += [""] + drive_answer.lines([(drive_setting(h, actuator), a.out) for (h, actuator), a
                                                 in zip(DRIVE_CASES, drive_args)], args.out)
+    readme.replace_block("answer", "\n".join(answer.block(
+        [("ideal loop, h = 1 ms", args.out.name, args.out, from_readme(args.out))]
+        + [(f"drive, {drive_setting(h, actuator)}", a.out.name, a.out, from_readme(a.out))
+           for (h, actuator), a in zip(DRIVE_CASES, drive_args)])))
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
                   engine_lines, sweep_lines, chatter_lines)

@@ -56,8 +56,9 @@ pub fn documentation(
             let license = include_str!("../../../LICENSE");
             let copyright = license.lines().find(|l| l.starts_with("Copyright")).unwrap_or_default();
             w.create_element("p").write_text_content(BytesText::new(&format!(
-                "{copyright}. {} license (documentation/LICENSE.txt). Made by smc-fmu {}.",
+                "{copyright}. {} license ({}). Made by smc-fmu {}.",
                 env!("CARGO_PKG_LICENSE"),
+                if version == 2 { super::layout::LICENSE_2 } else { super::layout::LICENSE_3 },
                 env!("CARGO_PKG_VERSION")
             )))?;
             w.create_element("h2").write_text_content(BytesText::new("Variables"))?;

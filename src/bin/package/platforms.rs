@@ -185,6 +185,26 @@ fn run_at_once(jobs: &[Job], build: impl Fn(&Job) -> Res<PathBuf> + Sync) -> Res
 /// A library inside an FMU: its path in the archive and its bytes.
 pub type Member = (String, Vec<u8>);
 
+/// The quick path's one library: linux64 built by the host's own cargo and rustc (no
+/// cross toolchain, no zig): it needs the glibc of the machine that built it, or newer.
+pub fn host_linux64(target: &Path) -> Res<Libraries> {
+    let cross = by_target(target, "host");
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+    let mut cmd = command(tool("cargo")?);
+    cmd.args(["build", "--release", "--lib", "--manifest-path"])
+        .arg(&manifest)
+        .arg("--target-dir")
+        .arg(&cross);
+    let lib = cross.join("release/libsmc_fmu.so");
+    timed("host Linux64", &mut cmd, &lib)?;
+    Ok(Libraries {
+        shared: vec![(Platform::Linux64, std::fs::read(&lib)?)],
+        archives: Vec::new(),
+        sdk: PathBuf::new(),
+        cross: target.join("cross"),
+    })
+}
+
 impl Libraries {
     pub fn build(target: &Path) -> Res<Self> {
         let cross = target.join("cross");
@@ -236,6 +256,9 @@ impl Libraries {
             };
             fmi3.push((format!("binaries/{folder}/{id}.dylib"), bytes));
             slices.push(dir.join(format!("{id}.dylib")));
+        }
+        if slices.is_empty() {
+            return Ok([fmi2, fmi3]); // the quick path: linux64 alone
         }
         let fat = self.cross.join("macos").join(format!("{id}.dylib"));
         fmi2.push((
