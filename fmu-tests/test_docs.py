@@ -16,7 +16,21 @@ PAGES = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
 
 
 def test_readme_is_a_front_page():
-    assert len((ROOT / "README.md").read_text().splitlines()) <= 200
+    """A newcomer's page: short, no line over 120 characters, the two commands and the answer
+    on the first screen (within its first 50 lines), every term it uses in the glossary."""
+    lines = (ROOT / "README.md").read_text().splitlines()
+    assert len(lines) <= 150
+    long = [(i + 1, len(x)) for i, x in enumerate(lines) if len(x) > 120]
+    assert not long, f"README lines over 120 characters: {long}"
+    first = "\n".join(lines[:50])
+    assert "./scripts/run.sh" in first and "./scripts/test.sh" in first and "## The answer" in first
+    answer = readme.block("answer") or ""
+    verdicts = [x for x in answer.splitlines() if x.startswith("| [")]
+    assert 0 < len(verdicts) <= 10, "The answer: one line per verdict, at most ten"
+    glossary = (ROOT / "docs" / "glossary.md").read_text()
+    for term in ("the drive", "front", "held-out", "TV", "yardstick", "floor", "ulp", "Gauss-Seidel",
+                 "digest", "hostile importer", "cross-check tree", "SSP", "container FMU", "mu"):
+        assert f"| {term}" in glossary or f", {term}" in glossary, f"docs/glossary.md lacks '{term}'"
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
@@ -67,7 +81,9 @@ def test_nothing_points_outside_the_repository():
 # How each block is made: the main job's study and sweep, the benchmarks, the capabilities.
 MAKERS = {"study": "./scripts/run.sh", "sweep": "./scripts/run.sh", "bench": "scripts/bench.sh",
           "sweep-bench": "python -m smcstudy bench-sweep", "capabilities": "python -m smcstudy capabilities",
-          "cross-check": "python -m smcstudy cross-check --check"}
+          "cross-check": "python -m smcstudy cross-check --check",
+          "checkers": "python -m smcstudy checkers --tools DIR (DIR: fmuCheck and fmusim, docs/conformance.md)",
+          "answer": "./scripts/run.sh"}
 
 
 @pytest.mark.parametrize("name", sorted(readme.WHERE))

@@ -12,6 +12,7 @@ scripts/venv.sh does; or with `scripts/` on PYTHONPATH).
     prediction     the describing-function prediction of chattering against the loop
     parasitic      every law with the Actuator and Sensor FMUs in the loop, against the ideal loop
     cross-check    the FMI Cross-Check submission of the FMUs (target/cross-check, docs/conformance.md)
+    checkers       fmuCheck and fmusim on every FMU (--tools DIR), the table of docs/conformance.md
     dist           the downloadable FMU set with SHA256SUMS, the docs as HTML and the CHANGELOG (target/dist)
 
 Each command has its own --help."""
@@ -30,6 +31,7 @@ COMMANDS = {
     "parasitic": ("smcstudy.chatter.parasitic", "main"),
     "cross-check": ("smcstudy.crosscheck.tree", "main"),
     "dist": ("smcstudy.reports.dist", "main"),
+    "checkers": ("smcstudy.crosscheck.external", "main"),
 }
 
 

@@ -85,6 +85,56 @@ def drive_run(say=print):
     return rows
 
 
+# The extra loop delays tried against the Jacobi schedule, in communication steps.
+DELAY_STEPS = (1, 2, 3, 4)
+
+
+def delay_equivalent(scenario="nominal", say=print):
+    """How much of the engines' gap to the Gauss-Seidel drive loop a pure delay explains: per
+    controller, the Gauss-Seidel loop with the Actuator's delay at k steps (k in DELAY_STEPS)
+    against the master's loop on the engines' Jacobi schedule. {controller: (gap, {k: residual})}
+    with max |q| differences [rad]."""
+    out = {}
+    for c in cosim.CONTROLLERS:
+        jacobi = cosim.closed_loop(c, cosim.SCENARIOS[scenario], scheme="jacobi-exchanged", parasitics=DRIVE)
+        gs = cosim.closed_loop(c, cosim.SCENARIOS[scenario], parasitics=DRIVE)
+        gap = float(np.abs(jacobi["q"] - gs["q"]).max())
+        residual = {}
+        for k in DELAY_STEPS:
+            delayed = {**DRIVE, "Actuator": {**DRIVE["Actuator"], "delay": k * cosim.STEP}}
+            r = cosim.closed_loop(c, cosim.SCENARIOS[scenario], parasitics=delayed)
+            residual[k] = float(np.abs(jacobi["q"] - r["q"]).max())
+        out[c] = (gap, residual)
+        say(f"  {c}: Jacobi vs Gauss-Seidel {gap * 1e3:.2f} mrad; with the delay k h: "
+            + ", ".join(f"k = {k} {x * 1e3:.2f}" for k, x in residual.items()))
+    return out
+
+
+def delay_lines(found, scenario="nominal"):
+    """The engine gap's explanation, from `delay_equivalent`'s runs."""
+    best = {c: min(res, key=res.get) for c, (_, res) in found.items()}
+    share = {c: found[c][1][best[c]] / found[c][0] for c in found if found[c][0] > 0}
+    return [f"- What the gap is ({scenario}, computed): the Gauss-Seidel loop with the Actuator's delay set to k "
+            "communication steps, against the master's loop on the engines' Jacobi schedule. " + "; ".join(
+                f"{c}: gap {gap * 1e3:.3g} mrad, closest at k = {best[c]} ({res[best[c]] * 1e3:.3g} mrad left, "
+                f"{100 * share.get(c, 0):.0f}% of the gap)" for c, (gap, res) in found.items())
+            + ". " + delay_verdict(best, share)]
+
+
+def delay_verdict(best, share, small=0.2):
+    """Whether a pure delay explains the gap: per controller, its residual's share of the gap."""
+    explained = sorted(c for c in share if share[c] <= small)
+    rest = sorted(c for c in share if share[c] > small)
+    said = []
+    if explained:
+        said.append(f"For {', '.join(explained)} a pure loop delay accounts for the gap (at most {100 * small:.0f}% of it "
+                    "left): the engines' loop is the Gauss-Seidel loop with that extra loop delay")
+    if rest:
+        said.append(f"for {', '.join(rest)} no pure loop delay of {DELAY_STEPS[0]} to {DELAY_STEPS[-1]} steps "
+                    f"reproduces the engines' loop (more than {100 * small:.0f}% of the gap left)")
+    return "; ".join(said) + "."
+
+
 def drive_lines(rows):
     out = ["With the drive: the same in every engine from `<controller>_drive_loop_osp/<scenario>/OspSystemStructure.xml`"
            " and `<controller>_drive_loop.ssp` (controller -> Actuator "

@@ -20,7 +20,7 @@ BLOCKS = ROOT / "results" / "blocks"
 WHERE = {"capabilities": DOCS / "platforms.md", "study": DOCS / "results.md", "answer": README,
          "sweep": DOCS / "sweep.md",
          "sweep-bench": DOCS / "sweep.md", "bench": DOCS / "performance.md",
-         "cross-check": DOCS / "conformance.md"}
+         "cross-check": DOCS / "conformance.md", "checkers": DOCS / "conformance.md"}
 
 
 def pattern(name):

@@ -378,6 +378,7 @@ def main(argv):
     say("== co-simulation engines: libcosim (OSP, SSP) and Ecos (SSP)")
     engine_rows = engine_study.run(runs, say)
     engine_lines = engine_study.lines(engine_rows) + [""] + engine_study.drive_lines(engine_study.drive_run(say))
+    engine_lines += engine_study.delay_lines(engine_study.delay_equivalent(say=say))
     say("== chattering predicted by the describing function against the loop (results/prediction.md)")
     predicted = prediction.write(say)
     say("== every law with the Actuator and Sensor FMUs, against the ideal loop (results/parasitic.md)")

@@ -204,6 +204,23 @@ def orchestration_table(orch):
     return lines
 
 
+def boundary_layer_claim(rms, bar, ok):
+    """The paper's conclusion that the boundary layer chatters more than the PD-parallel and
+    fuzzy terms, against the measured values and the floor (`bar`: twice the floor)."""
+    sat, rivals = "SaturationSMC", [c for c in ("PDParallelSMC", "FuzzySMC") if c in ok]
+    head = "Paper: the boundary layer (SaturationSMC) chatters more than PD-parallel and fuzzy. Measured: "
+    if sat not in ok or not rivals:
+        return head + "not comparable here (" + ", ".join(c for c in [sat, "PDParallelSMC", "FuzzySMC"]
+                                                         if c not in ok) + " not scored)."
+    said = ", ".join(f"{c} {rms[c]:.2e}" for c in [sat] + rivals) + " N.m"
+    if rms[sat] <= bar:
+        above = [c for c in rivals if rms[c] > bar]
+        return head + said + "; SaturationSMC is at the floor, " + (
+            f"below {', '.join(above)}. Disagrees." if above else "as are the others: not told apart.")
+    more = all(rms[sat] > rms[c] for c in rivals)
+    return head + said + (". Agrees." if more else ". Disagrees.")
+
+
 def chattering_claims(table):
     """Per scenario where chattering is compared: the laws' chattering and the yardstick's."""
     C, Y = cosim.CONTROLLERS, computed_torque.NAME
@@ -227,6 +244,7 @@ def chattering_claims(table):
             lines.append(f"  {', '.join(f'{c} ({rms[c]:.2e} N.m)' for c in at)} {'is' if len(at) == 1 else 'are'} "
                          f"within 2x of the floor or the yardstick (the larger, {bar / 2:.2e} N.m): at the floor, not "
                          "told apart from a law that adds no chattering; no ratio to it is given.")
+        lines.append("  " + boundary_layer_claim(rms, bar, ok))
     held = {c: pick(table, c, "uncertain", "chattering_rms") for c in ("SMC", Y)}
     tv = {c: pick(table, c, "uncertain", "torque_tv") for c in C + [Y]}
     below = [c for c in C if tv[c] < tv[Y]]
