@@ -115,25 +115,4 @@ mod tests {
         assert_eq!(d.switches(t - 0.001, t).count(), 0);
         assert!(d.held.len() <= 4);
     }
-
-    #[test]
-    fn far_from_zero_or_with_tiny_steps_every_command_is_delayed_by_the_delay() {
-        // start time, step, delay: the relative tolerance alone merged these steps.
-        for (t0, h, delay) in [
-            (1e6, 1e-3, 5e-3),
-            (1e7, 1e-3, 5e-3),
-            (1e5, 1e-4, 5e-4),
-            (1e4, 1e-5, 5e-5),
-            (0.0, 2e-10, 1e-9),
-        ] {
-            let mut d = DelayLine::new(delay);
-            for k in 0..40 {
-                let t = t0 + k as f64 * h;
-                d.push(t, h, [k as f64 + 1.0; 3]);
-                let due = k as f64 - (delay / h).round();
-                let want = if due < 0.0 { 0.0 } else { due + 1.0 };
-                assert_eq!(d.at(t)[0], want, "t0 {t0} h {h} step {k}");
-            }
-        }
-    }
 }

@@ -109,12 +109,7 @@ def main(argv):
         p.error(f"{', '.join(missing)} not in {tools}")
     if not case_dir("cs", models.PLANT).is_dir():
         p.error(f"no cross-check tree in {tree.OUT}: run `python -m smcstudy cross-check` first")
-    text = table(rows(tools))
-    if a.print:
-        print(text)
-    else:
-        readme.replace_block("checkers", text)
-        print("docs/conformance.md: checkers table rewritten")
+    readme.emit("checkers", table(rows(tools)), a.print)
 
 
 if __name__ == "__main__":

@@ -92,12 +92,7 @@ def main(argv):
                description="The capability table of docs/platforms.md from the packaged FMUs (target/fmu/).")
     p.add_argument("--print", action="store_true", help="print the table instead of rewriting its block")
     args = p.parse_args(argv)
-    text = table()
-    if args.print:
-        print(text)
-    else:
-        readme.replace_block("capabilities", text)
-        print("docs/platforms.md: capabilities table rewritten")
+    readme.emit("capabilities", table(), args.print)
 
 
 if __name__ == "__main__":

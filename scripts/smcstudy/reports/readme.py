@@ -40,6 +40,15 @@ def replace_block(name, text, path=None):
     (BLOCKS / f"{name}.md").write_text(body + "\n")
 
 
+def emit(name, text, to_stdout=False):
+    """A generator command's last step: print the block (--print) or rewrite it in its page."""
+    if to_stdout:
+        print(text)
+    else:
+        replace_block(name, text)
+        print(f"{WHERE[name].relative_to(ROOT)}: the {name} block rewritten")
+
+
 def block(name, path=None):
     """The text of block `name` as it stands in its file."""
     m = pattern(name)[2].search((path or WHERE[name]).read_text())
