@@ -393,9 +393,9 @@ def main(argv):
     chatter_lines += [""] + drive_answer.lines([(drive_setting(h, actuator), a.out) for (h, actuator), a
                                                 in zip(DRIVE_CASES, drive_args)], args.out)
     readme.replace_block("answer", "\n".join(answer.block(
-        [("ideal loop, h = 1 ms", args.out.name, args.out, from_readme(args.out))]
-        + [(f"drive, {drive_setting(h, actuator)}", a.out.name, a.out, from_readme(a.out))
-           for (h, actuator), a in zip(DRIVE_CASES, drive_args)])))
+        [("ideal loop, h = 1 ms", "s0", args.out, from_readme(args.out))]
+        + [(f"drive, {drive_setting(h, actuator)}", f"s{i + 1}", a.out, from_readme(a.out))
+           for i, ((h, actuator), a) in enumerate(zip(DRIVE_CASES, drive_args))])))
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
                   engine_lines, sweep_lines, chatter_lines)
