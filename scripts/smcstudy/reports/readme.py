@@ -25,7 +25,8 @@ WHERE = {"capabilities": DOCS / "platforms.md", "study": DOCS / "results.md", "a
 
 def pattern(name):
     begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
-    return begin, end, re.compile(re.escape(begin) + r"\n(.*?)\n" + re.escape(end), re.S)
+    # An empty block (begin and end on consecutive lines, as a new page starts) matches too.
+    return begin, end, re.compile(re.escape(begin) + r"\n(?:(.*?)\n)?" + re.escape(end), re.S)
 
 
 def replace_block(name, text, path=None):
@@ -52,7 +53,7 @@ def emit(name, text, to_stdout=False):
 def block(name, path=None):
     """The text of block `name` as it stands in its file."""
     m = pattern(name)[2].search((path or WHERE[name]).read_text())
-    return m.group(1) if m else None
+    return (m.group(1) or "") if m else None
 
 
 def main(argv):
