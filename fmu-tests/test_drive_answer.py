@@ -71,6 +71,17 @@ def test_the_summary_holds_the_answer_of_the_committed_sweeps():
     cases = [(study.drive_setting(h, a), study.RESULTS / study.drive_folder(h, a)) for h, a in study.DRIVE_CASES]
     lines = drive_answer.lines(cases, study.RESULTS / "sweep")
     text = (study.RESULTS / "summary.md").read_text()
-    readme = (study.RESULTS.parent / "README.md").read_text()
+    results_page = (study.RESULTS.parent / "docs" / "results.md").read_text()
     for line in lines:
-        assert line in text.splitlines() and line in readme.splitlines(), line[:80]
+        assert line in text.splitlines() and line in results_page.splitlines(), line[:80]
+
+
+def test_readmes_answer_table_is_the_committed_sweeps():
+    """README's answer table, made again from the committed sweeps, is the block to the byte
+    (less its stamp), and every row fits the front page."""
+    from smcstudy.reports import readme
+    from smcstudy.study import answer
+    args = study.sweep.parse([])
+    drives = [study.sweep.parse(study.drive_sweep_options(args, h, a)) for h, a in study.DRIVE_CASES]
+    block = readme.block("answer").splitlines()
+    assert block[:-1] == answer.block(study.answer_cases(args, drives))

@@ -306,6 +306,13 @@ def drive_folder(step, actuator):
             + drive_variant.tag(actuator, "-"))
 
 
+def answer_cases(args, drive_args):
+    """README's answer table's rows: (label, link name, sweep folder, its path from README)."""
+    return [("ideal loop, h = 1 ms", "s0", args.out, from_readme(args.out))] + [
+        (f"drive, {drive_setting(h, actuator)}", f"s{i + 1}", a.out, from_readme(a.out))
+        for i, ((h, actuator), a) in enumerate(zip(DRIVE_CASES, drive_args))]
+
+
 def from_readme(folder):
     """A sweep folder as README links it."""
     folder = pathlib.Path(folder).resolve()
@@ -392,10 +399,7 @@ def main(argv):
         chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h, actuator)
     chatter_lines += [""] + drive_answer.lines([(drive_setting(h, actuator), a.out) for (h, actuator), a
                                                 in zip(DRIVE_CASES, drive_args)], args.out)
-    readme.replace_block("answer", "\n".join(answer.block(
-        [("ideal loop, h = 1 ms", "s0", args.out, from_readme(args.out))]
-        + [(f"drive, {drive_setting(h, actuator)}", f"s{i + 1}", a.out, from_readme(a.out))
-           for i, ((h, actuator), a) in enumerate(zip(DRIVE_CASES, drive_args))])))
+    readme.replace_block("answer", "\n".join(answer.block(answer_cases(args, drive_args))))
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
                   engine_lines, sweep_lines, chatter_lines)
