@@ -2,7 +2,7 @@
 //! disturbance on and a scripted torque: q and dq printed to the last digit, so that two
 //! builds of the library can be compared (cargo bench does: SMC_FMU_LIBRARY swaps it).
 //!     target/release/examples/plant_state [free|driven] [change of dq0[1], for the
-//!     run's sensitivity to its initial state]
+//!     run's sensitivity to its initial state]; SMC_FMU_GUID: the GUID that library knows
 
 #[path = "../tests/common/dl.rs"]
 mod dl;
@@ -14,6 +14,11 @@ fn main() {
     let f = match std::env::var_os("SMC_FMU_LIBRARY") {
         Some(lib) => dl::Fmu::load_replaced("SphericalMotor", std::path::Path::new(&lib)),
         None => dl::Fmu::load("SphericalMotor"),
+    };
+    // An earlier build knows its own release's GUID (cargo bench passes it).
+    let f = match std::env::var("SMC_FMU_GUID") {
+        Ok(guid) => f.with_guid(&guid),
+        Err(_) => f,
     };
     let cb = dl::callbacks_with(dl::quiet, std::ptr::null_mut());
     let a = &f.api;

@@ -27,6 +27,7 @@ fi
 # the flags there do.
 RUSTFLAGS="" CARGO_TARGET_DIR="$root/target/default-flags" cargo build --release --lib
 SMC_FMU_BASELINE="$baseline/target/release/libsmc_fmu.so" SMC_FMU_BASELINE_REV="$baseline_rev" \
+  SMC_FMU_BASELINE_XML="$baseline/src/modelDescription" \
   SMC_FMU_SLP_LIBRARY="$root/target/default-flags/release/libsmc_fmu.so" \
   cargo bench --bench fmu_abi
 cp target/bench-results.md target/bench.md

@@ -67,6 +67,24 @@ fn interleaved(reps: usize, now: &Bench, before: &Bench, f: impl Fn(&Bench) -> f
     })
 }
 
+/// Model `id` with the baseline's library, instantiated with the baseline's own GUID when
+/// its sources say it (SMC_FMU_BASELINE_XML: its modelDescription/ folder): a release that
+/// changed an interface changed its GUID too.
+fn baseline_fmu(id: &str, lib: &Path) -> dl::Fmu {
+    let f = dl::Fmu::load_replaced(id, lib);
+    match baseline_guid(id) {
+        Some(guid) => f.with_guid(&guid),
+        None => f,
+    }
+}
+
+/// The GUID of model `id` in the baseline's sources, if SMC_FMU_BASELINE_XML names them.
+fn baseline_guid(id: &str) -> Option<String> {
+    let dir = std::env::var_os("SMC_FMU_BASELINE_XML")?;
+    let xml = std::fs::read_to_string(Path::new(&dir).join(format!("{id}.xml"))).ok()?;
+    Some(dl::attribute(&xml, "guid"))
+}
+
 /// The before/now tables, or why there are none.
 pub fn report(baseline: Option<&Path>) -> Vec<String> {
     let Some(lib) = baseline.filter(|p| p.is_file()) else {
@@ -76,10 +94,7 @@ pub fn report(baseline: Option<&Path>) -> Vec<String> {
         ];
     };
     let now: Vec<dl::Fmu> = dl::ALL.iter().map(|id| dl::Fmu::load(id)).collect();
-    let before: Vec<dl::Fmu> = dl::ALL
-        .iter()
-        .map(|id| dl::Fmu::load_replaced(id, lib))
-        .collect();
+    let before: Vec<dl::Fmu> = dl::ALL.iter().map(|id| baseline_fmu(id, lib)).collect();
     let (now, before): (Vec<Bench>, Vec<Bench>) = (
         now.iter().map(Bench::new).collect(),
         before.iter().map(Bench::new).collect(),
@@ -171,6 +186,9 @@ fn plant_states(lib: &Path, rev: &str) -> Vec<String> {
         c.args(scenario.split(' '));
         if let Some(l) = library {
             c.env("SMC_FMU_LIBRARY", l);
+            if let Some(guid) = baseline_guid("SphericalMotor") {
+                c.env("SMC_FMU_GUID", guid);
+            }
         }
         let out = c.output().ok().filter(|o| o.status.success())?;
         let x: Vec<f64> = String::from_utf8_lossy(&out.stdout)

@@ -157,6 +157,14 @@ impl Fmu {
         Fmu::load_from(id, libc::RTLD_NOW | libc::RTLD_LOCAL, Some(library))
     }
 
+    /// This FMU instantiated with another GUID: an earlier build's library (`load_replaced`)
+    /// knows its own release's GUIDs.
+    pub fn with_guid(mut self, guid: &str) -> Fmu {
+        self.guid = guid.into();
+        self.guid_c = CString::new(guid).unwrap();
+        self
+    }
+
     fn load_from(id: &str, flags: libc::c_int, library: Option<&Path>) -> Fmu {
         static LOADS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let n = LOADS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
