@@ -29,7 +29,7 @@ COMMANDS = {
     "bench-platforms": ("smcstudy.bench.platform_bench", "main"),
     "prediction": ("smcstudy.chatter.prediction", "main"),
     "parasitic": ("smcstudy.chatter.parasitic", "main"),
-    "cross-check": ("smcstudy.crosscheck.tree", "main"),
+    "cross-check": ("smcstudy.crosscheck.command", "main"),
     "dist": ("smcstudy.reports.dist", "main"),
     "checkers": ("smcstudy.crosscheck.external", "main"),
 }
