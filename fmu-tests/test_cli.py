@@ -70,12 +70,10 @@ def test_every_commands_help_is_its_own_before_and_after_packaging(command, pack
 def test_the_console_script_and_the_version():
     """`pip install ./scripts` gives the `smcstudy` command; its version is the crate's."""
     import pathlib
-    import re
     import sys
     import smcstudy
     script = pathlib.Path(sys.executable).parent / "smcstudy"
     assert script.is_file(), "scripts/venv.sh installs the package (pip install -e ./scripts)"
     r = subprocess.run([str(script), "--help"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and "study" in r.stdout
-    cargo = (cosim.ROOT / "Cargo.toml").read_text()
-    assert smcstudy.__version__ == re.search(r'^version = "(.*)"$', cargo, re.M).group(1)
+    assert smcstudy.__version__ == smcstudy.crate_version()

@@ -31,3 +31,9 @@ def _root():
 
 
 ROOT = _root()
+
+
+def crate_version():
+    """The crate's version, from Cargo.toml: every FMU, the cross-check tree and the FMU set carry it."""
+    import re
+    return re.search(r'^version = "([^"]+)"', (ROOT / "Cargo.toml").read_text(), re.M).group(1)

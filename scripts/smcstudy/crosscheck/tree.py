@@ -4,9 +4,9 @@ DIR/fmus/2.0/{cs,me}/{linux64,win64,darwin64}/smc-fmu/<version>/<Model>/ (defaul
 target/cross-check). The same commit writes the same bytes (docs/conformance.md)."""
 
 import functools
-import re
 import shutil
 
+from smcstudy import crate_version
 from smcstudy.core import cosim
 
 OUT = cosim.ROOT / "target" / "cross-check"
@@ -19,8 +19,7 @@ MODELS = ["SphericalMotor"] + list(cosim.CONTROLLERS) + ["Actuator", "Sensor"]
 
 @functools.lru_cache(maxsize=None)  # asked once per folder
 def version():
-    text = (cosim.ROOT / "Cargo.toml").read_text()
-    return re.search(r'^version = "([^"]+)"', text, re.M).group(1)
+    return crate_version()
 
 
 def folder(root, kind, platform, model):

@@ -7,16 +7,15 @@ import re
 import shutil
 import sys
 
-from smcstudy import ROOT
-from smcstudy.core import models
+from smcstudy import ROOT, crate_version
+from smcstudy.core import cosim, models
 
-FMU_DIR = ROOT / "target" / "fmu"
 DIST = ROOT / "target" / "dist"
 PAGES = ["README.md", "CHANGELOG.md"] + [f"docs/{p.name}" for p in sorted((ROOT / "docs").glob("*.md"))]
 
 
 def version():
-    return re.search(r'^version = "(.*)"$', (ROOT / "Cargo.toml").read_text(), re.M).group(1)
+    return crate_version()
 
 
 def interfaces_digest():
@@ -30,14 +29,10 @@ def interfaces_digest():
 
 def fmus():
     """(path in the set, packaged file) of every model's FMI 2.0 and FMI 3.0 FMU."""
-    out = []
-    for name in models.ALL:
-        for folder, src in (("fmi2", FMU_DIR / f"{name}.fmu"), ("fmi3", FMU_DIR / "3.0" / f"{name}.fmu")):
-            if not src.is_file():
-                raise SystemExit(f"smcstudy dist: error: {src} is missing: package the FMUs first "
-                                 "(cargo run --release --bin package)")
-            out.append((f"{folder}/{name}.fmu", src))
-    return out
+    try:
+        return [(f"fmi{fmi}/{name}.fmu", cosim.fmu(name, fmi)) for name in models.ALL for fmi in (2, 3)]
+    except FileNotFoundError as e:
+        raise SystemExit(f"smcstudy dist: error: {e}")
 
 
 def html(markdown_text, title):
