@@ -9,14 +9,18 @@ filtered once and the filtered torque cut to each window afterwards (a window fi
 its own would put its edges' transients into the band; the band-limited disturbance alone
 scored 1.68e-4 N.m that way, against 1.9e-5 filtered whole: docs/spec.md, the metrics).
 
-Sums are math.fsum (exactly rounded, so independent of NumPy's SIMD summation order), and a
-row is written at SIGNIFICANT digits (resolved()): the same run gives the same bytes on any
-x86_64 CPU, whatever the libraries' CPU dispatch does to the last bits."""
+Sums are exactly rounded (native.fsum: math.fsum's result at C speed, so independent of
+NumPy's SIMD summation order), and a row is written at SIGNIFICANT digits (resolved()): the
+same run gives the same bytes on any x86_64 CPU, whatever the libraries' CPU dispatch does
+to the last bits."""
 
+import functools
 import math
 
 import numpy as np
 from scipy import signal
+
+from smcstudy import native
 
 # The step response is measured over [0, STEP_WINDOW); after it the error is the response
 # to the model mismatch and the disturbance (rms_error_late).
@@ -47,20 +51,25 @@ def highpass(x, dt, cutoff=CHATTER_CUTOFF):
     """The part of x (samples along axis 0) above `cutoff` Hz: a Butterworth high-pass run
     forward and backward (zero phase, so a switching pattern keeps its shape), the ends
     padded by odd reflection so a smooth signal's ends add no step."""
-    sos = signal.butter(CHATTER_ORDER, cutoff, btype="highpass", fs=1.0 / dt, output="sos")
-    return signal.sosfiltfilt(sos, np.asarray(x, dtype=float), axis=0)
+    return signal.sosfiltfilt(_design(cutoff, dt), np.asarray(x, dtype=float), axis=0)
+
+
+@functools.lru_cache(maxsize=16)
+def _design(cutoff, dt):
+    # Designed once per cutoff and step (a sweep filters thousands of runs at one step).
+    return signal.butter(CHATTER_ORDER, cutoff, btype="highpass", fs=1.0 / dt, output="sos")
 
 
 def rms(x):
     """Root mean square of all of x, by an exactly rounded sum."""
     x = np.asarray(x, dtype=float).ravel()
-    return math.sqrt(math.fsum((x * x).tolist()) / x.size)
+    return math.sqrt(native.fsum(x * x) / x.size)
 
 
 def total_variation(x, dt):
     """Total variation of x (samples along axis 0) summed over columns, per second."""
     x = np.asarray(x, dtype=float)
-    return math.fsum(np.abs(np.diff(x, axis=0)).ravel().tolist()) / (dt * (len(x) - 1))
+    return native.fsum(np.abs(np.diff(x, axis=0))) / (dt * (len(x) - 1))
 
 
 def band_stats(hp, dt):
@@ -138,7 +147,7 @@ def compute(r, target, settle_from=STEP_WINDOW):
         "chattering_tv": tv_late,
         "chattering_rms_step": rms_step,
         "chattering_tv_step": tv_step,
-        "torque_tv": math.fsum(np.abs(np.diff(tau[late], axis=0)).ravel().tolist()) / (t[-1] - t[late][0]),
+        "torque_tv": native.fsum(np.abs(np.diff(tau[late], axis=0))) / (t[-1] - t[late][0]),
     }
 
 

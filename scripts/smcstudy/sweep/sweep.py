@@ -20,17 +20,18 @@ import json
 import math
 import pathlib
 import sys
-import threading
 import time
 
 import numpy as np
 
+from smcstudy import native
 from smcstudy.core import cosim
 from smcstudy.core.cli import Parser, whole_steps
 from smcstudy.core import drive as drive_variant
 from smcstudy.core import inertia
 from smcstudy.core import metrics
 from smcstudy.engines import orchestrations
+from smcstudy.sweep import progress
 from smcstudy.sweep import sweep_front
 from smcstudy.sweep import sweep_grid
 
@@ -223,7 +224,7 @@ def ship(client, laws, drive, step, actuator):
     from smcstudy.sweep import sweep_worker
     client.upload_file(str(package_zip()))
     files = {law: orchestrations.build_container(law, drive, step, actuator).read_bytes() for law in laws}
-    client.register_plugin(sweep_worker.LoopFMUs(files))
+    client.register_plugin(sweep_worker.LoopFMUs(files, native.build().read_bytes()))
 
 
 def package_zip():
@@ -251,11 +252,18 @@ def submit(client, todo, batch, target, step):
 
 def collect(futures, writer, errors):
     from distributed import as_completed
-    for f in as_completed(list(futures)):
-        try:
-            writer.write(f.result())
-        except Exception as e:  # the task never finished: its workers died (KilledWorker) or similar
-            errors.append(f"{type(e).__name__}: {e}")
+    shown = progress.Progress(sum(len(chunk) for chunk in futures.values()))
+    try:
+        for f in as_completed(list(futures)):
+            try:
+                writer.write(f.result())
+            except Exception as e:  # the task never finished: its workers died (KilledWorker) or similar
+                errors.append(f"{type(e).__name__}: {e}")
+            shown.add(len(futures[f]))
+    except Exception as e:  # the scheduler went away
+        errors.append(f"{type(e).__name__}: {e}")
+    finally:
+        shown.close()
 
 
 class LostRuns(RuntimeError):
@@ -285,7 +293,6 @@ class Runner:
         return [_typed(self.done[r["run_id"]]) for r in runs]
 
     def _run(self, todo):
-        from distributed import progress
         if self.client is None:
             self.client, self.cluster = client_for(self.args)
             ship(self.client, self.args.laws, self.args.drive, self.args.step, self.args.actuator)
@@ -293,16 +300,9 @@ class Runner:
         writer = Writer(self.args.work / "runs.csv", self.done, self.args.timings)
         errors = []
         futures = submit(self.client, todo, self.args.batch, self.target, self.args.step)
-        collector = threading.Thread(target=collect, args=(futures, writer, errors))
-        collector.start()
-        try:
-            progress(list(futures))
-        except Exception as e:  # the scheduler went away: the collector sees it too
-            errors.append(f"{type(e).__name__}: {e}")
-        collector.join()
+        collect(futures, writer, errors)
         writer.close()
         self.done.update(read_rows(self.args.work / "runs.csv"))
-        print(flush=True)
         if errors:
             first = " ".join(errors[0].split())[:300]
             raise LostRuns(f"{len(errors)} sweep tasks were lost, not results (rerun to resume): {first}")

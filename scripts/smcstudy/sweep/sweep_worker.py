@@ -11,21 +11,24 @@ resets the instance and runs it. fmpy loads the FMU and makes the set-up calls; 
 calls its C functions through cffi: per step one fmi2DoStep and one fmi2GetReal of q, the
 applied torque, tau_dist and the command."""
 
+import ctypes
 import hashlib
 import io
 import math
+import os
 import pathlib
 import shutil
 import time
 import zipfile
 
-import cffi
 import numpy as np
 from distributed import WorkerPlugin, get_worker
 from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
     fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free
 
+from smcstudy import native
+from smcstudy.native import FFI
 from smcstudy.core import conditioning
 from smcstudy.core import gains
 from smcstudy.core import inertia
@@ -56,33 +59,33 @@ class LoopFMUs(WorkerPlugin):
     finds the same FMU already there, or a changed one in a new folder."""
     name = PLUGIN
 
-    def __init__(self, files):
-        self.files = files
+    def __init__(self, files, native_lib):
+        self.files, self.native = files, native_lib
         self.dirs = {}
 
     def setup(self, worker):
         root = pathlib.Path(worker.local_directory) / PLUGIN
         for law, data in self.files.items():
-            d = root / law / hashlib.sha256(data).hexdigest()[:16]
-            done = d / ".extracted"
-            if not done.exists():
-                tmp = d.with_name(d.name + f".tmp{id(self)}")
-                with zipfile.ZipFile(io.BytesIO(data)) as z:
-                    z.extractall(tmp)
-                (tmp / ".extracted").touch()
-                try:
-                    tmp.rename(d)
-                except OSError:  # another process of this worker got there first
-                    shutil.rmtree(tmp, ignore_errors=True)
-            self.dirs[law] = d
-        self.files = {}  # extracted: the bytes are not needed any more
+            self.dirs[law] = _unpack(root / law / hashlib.sha256(data).hexdigest()[:16],
+                                     lambda tmp, data=data: zipfile.ZipFile(io.BytesIO(data)).extractall(tmp))
+        d = _unpack(root / "native" / hashlib.sha256(self.native).hexdigest()[:16],
+                    lambda tmp: (tmp / "libsmcnative.so").write_bytes(self.native))
+        native.load(d / "libsmcnative.so")
+        self.files, self.native = {}, b""  # unpacked: the bytes are not needed any more
 
 
-# The two C functions of the hot loop, called through cffi: a ctypes call costs more than
-# the plant's whole step on this machine (see scripts/smcstudy/bench/sweep_bench.py).
-_FFI = cffi.FFI()
-_FFI.cdef("int fmi2DoStep(void*, double, double, int);"
-          "int fmi2GetReal(void*, const unsigned int*, size_t, double*);")
+def _unpack(d, write):
+    """Folder `d`, filled by write(tmp) once: a later plugin with the same bytes finds it."""
+    if not (d / ".extracted").exists():
+        tmp = d.with_name(d.name + f".tmp{os.getpid()}")
+        tmp.mkdir(parents=True, exist_ok=True)
+        write(tmp)
+        (tmp / ".extracted").touch()
+        try:
+            tmp.rename(d)
+        except OSError:  # another process of this worker got there first
+            shutil.rmtree(tmp, ignore_errors=True)
+    return d
 
 
 class Loop:
@@ -106,11 +109,13 @@ class Loop:
                                                freeMemory=fmi2CallbackFreeMemoryTYPE(free))
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip_dir),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="loop")
-        self.lib = _FFI.dlopen(self.fmu.dll._name)  # the library fmpy loaded (same handle)
+        # The two functions of the loop, from the library fmpy loaded (it stays loaded as long as self.fmu).
+        self._fns = [FFI.cast("void *", ctypes.cast(getattr(self.fmu.dll, f), ctypes.c_void_p).value)
+                     for f in ("fmi2DoStep", "fmi2GetReal")]
         self.nout = len(outputs(self.vr))
-        self.out_vr = _FFI.new(f"unsigned int[{self.nout}]", [self.vr[n] for n in outputs(self.vr)])
+        self.out_vr = FFI.new(f"unsigned int[{self.nout}]", [self.vr[n] for n in outputs(self.vr)])
         self.filled = 0  # rows of the last run's trace (all, or up to a failure)
-        self._shape = None
+        self._out = None
         self.state = "fresh"  # fresh, used (reset before the next run), failed (replaced)
         self.fmu.instantiate(callbacks=self.callbacks)
 
@@ -151,31 +156,20 @@ class Loop:
         self.state = "used"
         return out
 
-    def _buffers(self, n, step):
-        """The trace array, a pointer to each of its rows and the communication points,
-        made once per loop length: the hot loop then only calls the two C functions."""
-        if self._shape != (n, step):
-            self._out = np.empty((n + 1, self.nout))
-            base = _FFI.cast("double*", _FFI.from_buffer(self._out))
-            self._rows = [base + self.nout * k for k in range(n + 1)]
-            self._times = [k * step for k in range(n)]
-            self._shape = (n, step)
-        return self._out, self._rows, self._times
-
     def _steps(self, n, step):
-        comp = _FFI.cast("void*", self.fmu.component)
-        do_step, get_real, vr, nout = self.lib.fmi2DoStep, self.lib.fmi2GetReal, self.out_vr, self.nout
-        out, rows, times = self._buffers(n, step)
-        self.filled = 0
-        if get_real(comp, vr, nout, rows[0]) > WARNING:
-            raise FMUFailed(self._why("fmi2GetReal at t = 0"))
-        for k, (t, row) in enumerate(zip(times, rows[1:]), 1):
-            self.filled = k
-            if do_step(comp, t, step, 1) > WARNING:
-                raise FMUFailed(self._why(f"fmi2DoStep at t = {t:g}"))
-            get_real(comp, vr, nout, row)
-        self.filled = n + 1
-        return out.copy()
+        """n steps in native.smc_loop: one call, the trace written into one array."""
+        if self._out is None or self._out.shape[0] != n + 1:
+            self._out = np.empty((n + 1, self.nout))
+        status, which = FFI.new("int *"), FFI.new("int *")
+        self.filled = native.lib().smc_loop(*self._fns, FFI.cast("void *", self.fmu.component), n, step,
+                                            self.out_vr, self.nout, FFI.cast("double *", FFI.from_buffer(self._out)),
+                                            status, which)
+        if status[0] != 0:
+            t = (self.filled - 1) * step
+            where = ("fmi2GetReal at t = 0", f"fmi2DoStep at t = {t:g}", f"fmi2GetReal at t = {t + step:g}")
+            self.filled = max(self.filled, 0)
+            raise FMUFailed(self._why(where[which[0]]))
+        return self._out.copy()
 
     def trace(self):
         """The rows the last run filled."""
@@ -209,11 +203,14 @@ def start_values(run, probe_start=None):
     return v
 
 
-def evaluate(trace, step, target):
+def evaluate(trace, step, target, probe=False):
     """The metrics of the applied torque, and the command's chattering (the same torque
-    without the drive) and the applied torque's rate RMS over the late window."""
+    without the drive) and the applied torque's rate RMS over the late window; for the
+    `probe`, only what conditioning.PROBED compares."""
     t = np.arange(len(trace)) * step
     m = metrics.compute({"time": t, "q": trace[:, :3], "tau": trace[:, 3:6]}, target)
+    if probe:
+        return metrics.resolved_row(m), metrics.tracked(t, trace[:, :3], target)
     late = t >= metrics.STEP_WINDOW - 1e-12
     same = np.array_equal(trace[:, 9:12], trace[:, 3:6])  # no drive: the command is the applied torque
     m["chattering_command"] = m["chattering_rms"] if same else \
@@ -261,7 +258,7 @@ def measure(the_loop, values, run, stop, step, target, facts=True):
         trace = the_loop.run(values, stop, step)
     except FMUFailed as e:  # an FMU error or Discard: recorded with its reason, on one line
         return "failed: " + " ".join(str(e).split()), {}, trajectory(the_loop.trace(), run, step, False) if facts else {}
-    m, tracked = evaluate(trace, step, np.asarray(target))
+    m, tracked = evaluate(trace, step, np.asarray(target), probe=not facts)
     return ("ok" if tracked else "not tracked"), m, trajectory(trace, run, step) if facts else {}
 
 

@@ -1,0 +1,99 @@
+/* The two compiled kernels of the study's Python side, loaded through cffi (ABI mode):
+
+   smc_loop: an FMI 2.0 Co-Simulation FMU (the container of a closed loop) stepped n times
+   at a fixed step from t = 0, the named outputs read after every step into a row of a
+   buffer: the sweep's per-step loop without a Python call per step. It does no arithmetic
+   but t_k = k * step, which is what the Python loop it replaces computed.
+
+   smc_exact_sum: the exact sum of an array, in integer arithmetic (the caller rounds it
+   once): math.fsum's result, the same bits on every CPU, whatever order a vectorised sum
+   would take. */
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+typedef int (*do_step_fn)(void *, double, double, int);
+typedef int (*get_real_fn)(void *, const unsigned int *, size_t, double *);
+
+#define FMI2_WARNING 1 /* fmi2OK = 0, fmi2Warning = 1: anything above ends the run */
+
+/* Rows 0..n of `out` (nvr values each): row 0 read before any step, row k after the step
+   from t_{k-1}. Returns the rows filled; *status is 0 when all n steps and reads passed,
+   else the FMI status of the call that failed, and *failed_at its step k (the row it
+   would have filled) and *which 0 for the read at t = 0, 1 for a doStep, 2 for a read. */
+long smc_loop(void *do_step, void *get_real, void *component, long n, double step,
+              const unsigned int *vr, size_t nvr, double *out, int *status, int *which)
+{
+    do_step_fn step_fn = (do_step_fn)do_step;
+    get_real_fn get_fn = (get_real_fn)get_real;
+    int s = get_fn(component, vr, nvr, out);
+    if (s > FMI2_WARNING) {
+        *status = s;
+        *which = 0;
+        return 0;
+    }
+    for (long k = 1; k <= n; k++) {
+        double t = (double)(k - 1) * step;
+        s = step_fn(component, t, step, 1);
+        if (s > FMI2_WARNING) {
+            *status = s;
+            *which = 1;
+            return k;
+        }
+        s = get_fn(component, vr, nvr, out + (size_t)k * nvr);
+        if (s > FMI2_WARNING) {
+            *status = s;
+            *which = 2;
+            return k;
+        }
+    }
+    *status = 0;
+    *which = 0;
+    return n + 1;
+}
+
+/* The exact sum of x[0..n-1] as an integer times 2^-1074: acc[i] holds signed 32-bit pieces
+   of the integer's bits [32 i, 32 i + 32), summed (at most 2^31 pieces each: exact in an
+   int64). Each finite double is m 2^e with a 53-bit integer m and e >= -1074; its m is
+   shifted to bit e + 1074 and added in up to three pieces. The caller rounds the integer to
+   the nearest double once (Python's int division is correctly rounded, ties to even), so
+   the result is math.fsum's. Returns 0, or 1 if x holds a non-finite value, a magnitude of
+   2^991 or more (math.fsum may meet an intermediate overflow there and raise) or n >= 2^31. */
+#define CHUNKS 68
+
+int smc_exact_sum(const double *x, size_t n, long long *acc)
+{
+    for (size_t i = 0; i < CHUNKS; i++)
+        acc[i] = 0;
+    if (n >= (size_t)1 << 31)
+        return 1;
+    for (size_t i = 0; i < n; i++) {
+        uint64_t bits;
+        memcpy(&bits, &x[i], sizeof bits);
+        unsigned exp = (unsigned)(bits >> 52) & 0x7ff;
+        uint64_t m = bits & ((UINT64_C(1) << 52) - 1);
+        if (exp >= 991 + 1023)
+            return 1;
+        if (exp != 0)
+            m |= UINT64_C(1) << 52; /* normal: the implicit bit; e = exp - 1075 */
+        else
+            exp = 1;                /* subnormal: e = -1074 */
+        unsigned pos = exp - 1;     /* e + 1074 */
+        unsigned __int128 v = (unsigned __int128)m << (pos & 31);
+        size_t c = pos >> 5;
+        long long lo = (long long)(uint64_t)(v & 0xffffffffu);
+        long long mid = (long long)(uint64_t)((v >> 32) & 0xffffffffu);
+        long long hi = (long long)(uint64_t)(v >> 64);
+        if (bits >> 63) {
+            acc[c] -= lo;
+            acc[c + 1] -= mid;
+            acc[c + 2] -= hi;
+        } else {
+            acc[c] += lo;
+            acc[c + 1] += mid;
+            acc[c + 2] += hi;
+        }
+    }
+    return 0;
+}
