@@ -11,19 +11,16 @@ import io
 import pathlib
 import sys
 import tempfile
-import zipfile
 
 HERE = pathlib.Path(__file__).parent
 sys.path.insert(0, str(HERE.parent / "scripts"))
 
 from smcstudy.core import cosim  # noqa: E402
-from smcstudy.engines import orchestrations  # noqa: E402
 from smcstudy.study import study  # noqa: E402
-from smcstudy.sweep import sweep, sweep_worker  # noqa: E402
+from smcstudy.sweep import replay  # noqa: E402
 
 SWEEP_ROWS = cosim.ROOT / "results" / "sweep" / "runs.csv"
 STUDY_ROWS = cosim.ROOT / "results" / "metrics.csv"
-INTS = ("point", "mc", "plant", "disturbance_seed", "disturbance_kind")
 
 
 def committed(path):
@@ -40,25 +37,7 @@ def line_of(row, fields):
 
 def sweep_lines(run_ids, workdir):
     """The rerun lines of the sweep rows `run_ids`, in that order."""
-    _, rows = committed(SWEEP_ROWS)
-    by_id = {r["run_id"]: r for r in rows}
-    picked = [by_id[i] for i in run_ids]
-    dirs = {}
-    for law in sorted({r["law"] for r in picked}):
-        d = pathlib.Path(workdir) / law
-        if not (d / "modelDescription.xml").exists():  # never unpack over a library already loaded
-            with zipfile.ZipFile(orchestrations.build_container(law)) as z:
-                z.extractall(d)
-        dirs[law] = d
-    target = [cosim.start_values("SMC")[f"step_target[{i}]"] for i in (1, 2, 3)]
-    out = []
-    for r in picked:
-        run = sweep._typed({k: r[k] for k in sweep.FIELDS[:sweep.FIELDS.index("status")]})
-        run["default"] = r["default"] == "True"
-        for k in INTS:
-            run[k] = int(run[k])
-        out.append(line_of(sweep_worker.run_one(run, cosim.STOP, cosim.STEP, target, dirs), sweep.FIELDS))
-    return out
+    return replay.lines(SWEEP_ROWS.parent, run_ids, workdir)
 
 
 def study_lines(keys):

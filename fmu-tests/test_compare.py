@@ -1,4 +1,4 @@
-"""Comparisons at equal error (sweep/sweep_compare.py): levels inside both fronts, each
+"""Comparisons at equal error (sweep/compare.py): levels inside both fronts, each
 law's point interpolated along its front, compared errors within 10%, no pair twice; and the
 committed comparison.csv keeps to that."""
 
@@ -8,7 +8,7 @@ import itertools
 import numpy as np
 
 from smcstudy.core import cosim
-from smcstudy.sweep import sweep_compare as sc
+from smcstudy.sweep import compare as sc
 
 PLANTS = 8
 
@@ -58,7 +58,7 @@ def test_the_design_condition_is_each_laws_own():
 
 
 def test_max_rate_is_the_largest_difference_quotient():
-    from smcstudy.sweep.sweep_worker import max_rate
+    from smcstudy.sweep.worker import max_rate
     t = np.arange(1001) * 1e-3
     x = np.column_stack([0.1 * np.sin(2 * np.pi * t), 0.5 * t, -3 * t])
     assert np.isclose(max_rate(x, 1e-3), 3.0) and max_rate(x[:1], 1e-3) == 0.0
@@ -111,7 +111,7 @@ def test_a_dominating_front_is_named_where_fronts_share_no_error():
 def test_a_dominance_is_tested_on_the_point_nearest_in_error():
     """The dominated front's point nearest to the dominating front in error, and the point of
     the dominating front that dominates it nearest to it."""
-    from smcstudy.sweep import sweep_dominance as sd
+    from smcstudy.sweep import dominance as sd
     top = sc.Table(rows_of("SuperTwistingSMC", [(1.0, 1e-5, 0.01), (2.0, 2e-5, 0.005), (3.0, 4e-5, 0.002)]))
     low = sc.Table(rows_of("SMC", [(1.0, 1e-3, 1.0), (2.0, 4e-3, 0.5)]))
     sel = {"SuperTwistingSMC": top, "SMC": low}
@@ -125,7 +125,7 @@ def test_a_dominance_is_tested_on_the_point_nearest_in_error():
 def test_held_out_dominance_needs_both_ratios_below_one():
     """A front with half the error and a tenth of the chattering on every plant resolves; one
     whose chattering is the same as the other's within the plants' spread does not."""
-    from smcstudy.sweep import sweep_dominance as sd
+    from smcstudy.sweep import dominance as sd
     laws = ["SMC", "FuzzySMC"]
     for chat, resolved in ((0.1, True), (0.999, False)):
         rng = np.random.Generator(np.random.PCG64(3))
@@ -147,7 +147,7 @@ def test_held_out_dominance_needs_both_ratios_below_one():
 
 
 def test_a_dominance_whose_fronts_meet_in_a_resample_is_undefined_there():
-    from smcstudy.sweep import sweep_dominance as sd
+    from smcstudy.sweep import dominance as sd
     top = sc.Table(rows_of("FuzzySMC", [(1.0, 1e-3, 0.1)]))
     low = sc.Table(rows_of("SMC", [(1.0, 1.1e-3, 1.0)]))  # spans meet: 1e-3 x 1.05 > 1.1e-3 / 1.05
     sel = {"FuzzySMC": top, "SMC": low}

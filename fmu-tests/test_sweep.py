@@ -21,8 +21,8 @@ import pytest
 from smcstudy.core import cosim
 from smcstudy.core import gains
 from smcstudy.core import metrics
-from smcstudy.sweep import sweep
-from smcstudy.sweep import sweep_grid
+from smcstudy.sweep import runner as sweep
+from smcstudy.sweep import grid as sweep_grid
 
 import rerun_rows
 from conftest import cli, cli_env
@@ -204,6 +204,33 @@ def sample_ids(rows):
     """First, middle and last run of each kind (front, held-out, held disturbance)."""
     kinds = [[r for r in rows if r["run_id"].startswith(p)] for p in ("smooth/", "heldout/", "held/")]
     return [k[i]["run_id"] for k in kinds if k for i in (0, len(k) // 2, -1)]
+
+
+SWEEPS = sorted(p.parent.name for p in (cosim.ROOT / "results").glob("sweep*/runs.csv"))
+
+
+def disturbance_group(rows, size=4):
+    """Rows of one disturbance over other gains and laws, a failed one among them if the
+    sweep has one: the worker reads tau_dist in the first and takes it from its cache in the
+    others (worker.Disturbances), a run cut short included."""
+    key = lambda r: (r["disturbance_std"], r["disturbance_seed"], r["disturbance_kind"], r["disturbance_bandwidth"])
+    failed = next((r for r in rows if r["status"].startswith("failed")), rows[len(rows) // 3])
+    same = [r for r in rows if key(r) == key(failed) and r["run_id"] != failed["run_id"]]
+    return [r["run_id"] for r in same[:size - 1]] + [failed["run_id"]]
+
+
+@pytest.mark.parametrize("folder", SWEEPS)
+def test_every_committed_sweep_reproduces_its_rows(folder, tmp_path):
+    """Each committed sweep (the ideal loop's and every drive's, at its own step and Actuator)
+    rerun on a sample of its rows, in one process as a worker runs them: the first, middle
+    and last of each kind and a group sharing one disturbance, whose tau_dist the worker
+    reads once and then takes from its cache: the same lines as committed."""
+    lines, rows = rerun_rows.replay.committed(cosim.ROOT / "results" / folder)
+    ids = list(dict.fromkeys(sample_ids(rows) + disturbance_group(rows)))
+    want = [next(x for x in lines if x.startswith(i + ",")) for i in ids]
+    got = rerun_rows.replay.lines(cosim.ROOT / "results" / folder, ids, tmp_path)
+    bad = [(i, g, w) for i, g, w in zip(ids, got, want) if g != w]
+    assert not bad, f"{folder}: {len(bad)} rows differ from a rerun, first {bad[0]}; regenerate results/"
 
 
 SMALL = ["--laws", "SMC", "--mc", "2", "--budget", "2", "--rounds", "1", "--batch", "1", "--no-report",

@@ -21,7 +21,7 @@ import sys
 
 COMMANDS = {
     "study": ("smcstudy.study.study", "main"),
-    "sweep": ("smcstudy.sweep.sweep", "main"),
+    "sweep": ("smcstudy.sweep.runner", "main"),
     "engines": ("smcstudy.engines.engines", "main"),
     "capabilities": ("smcstudy.reports.capabilities", "main"),
     "block": ("smcstudy.reports.readme", "main"),

@@ -3,14 +3,18 @@ in results/blocks/sweep-bench.md). All numbers come from this one run on this ma
 `--tiny` runs every part at its smallest and prints the block without writing it (the test
 that the generator still runs).
 
-1. One closed loop (8 s at 1 ms), one process, no Dask: the container FMU stepped inside
-   C over the whole run (the C-ABI floor of this loop), the sweep's cffi loop, the same
-   loop through fmpy's ctypes wrappers, the study's fmpy master, and the metrics.
-2. The machine: the sweep's loop and the C-only loop in one process and in two at once.
-3. The sweep itself on LocalClusters of 1 and 2 workers: runs per second, parallel
-   efficiency, and what a 100x larger sweep takes per core."""
+1. A sweep run against its floor, per law and loop kind (ideal; the drive, with the
+   Actuator and Sensor): a small sweep on a LocalCluster of one worker, wall time from the
+   first task submitted to the last row (loop, probe, metrics, Dask scheduling and
+   transfer), per run; against the two C-only loops each of those runs needs (its loop and
+   its probe, each the container stepped inside C over the whole run by one fmi2DoStep),
+   timed here on the same runs. R = sweep run / two C-only loops.
+2. One closed loop at the defaults (8 s at 1 ms), one process: the container in C, the
+   sweep's compiled per-step loop, the same loop through fmpy's ctypes wrappers, the
+   study's fmpy master, and the metrics.
+3. The sweep on two workers: runs per second and parallel efficiency."""
 
-import multiprocessing as mp
+import hashlib
 import pathlib
 import re
 import shutil
@@ -22,60 +26,118 @@ import zipfile
 
 import numpy as np
 
+from smcstudy import ROOT
+from smcstudy.core import conditioning
 from smcstudy.core import cosim
 from smcstudy.core.cli import Parser
+from smcstudy.core.loop import Loop
 from smcstudy.engines import orchestrations
 from smcstudy.reports import readme
-from smcstudy.sweep import sweep
-from smcstudy.sweep import sweep_worker
+from smcstudy.sweep import replay
+from smcstudy.sweep import runner as sweep
+from smcstudy.sweep import worker as sweep_worker
 
 LAWS = ["SMC", "FuzzySMC"]
 REPS = 5
 N, H = round(cosim.STOP / cosim.STEP), cosim.STEP
-# Big enough that the set-up (uploading code and FMUs, first loads: about a second) is a
-# small part of the wall time, which includes it; no held-out plants (the fronts' runs only).
-SWEEP_ARGS = ["--budget", "12", "--rounds", "2", "--mc", "16", "--batch", "4", "--heldout", "0", "--no-report"]
-TINY_ARGS = ["--laws", "SMC", "--budget", "2", "--rounds", "1", "--mc", "2", "--batch", "2", "--heldout", "0",
-             "--no-report"]
+# Per law and loop kind: enough runs that the set-up (first loads) is a small part of the
+# wall time, which includes it; no held-out plants (the fronts' runs only).
+R_ARGS = ["--budget", "10", "--rounds", "2", "--mc", "8", "--batch", "4", "--heldout", "0", "--no-report"]
+TWO_ARGS = ["--budget", "12", "--rounds", "2", "--mc", "16", "--batch", "4", "--heldout", "0", "--no-report"]
+TINY_ARGS = ["--budget", "2", "--rounds", "1", "--mc", "2", "--batch", "2", "--heldout", "0", "--no-report"]
+# The code whose cost the block measures: the block names their digest, and
+# fmu-tests/test_docs.py fails when it is not theirs (the block is then stale).
+CODE = ["smcstudy/native/native.c", "smcstudy/native/__init__.py", "smcstudy/core/loop.py", "smcstudy/sweep/worker.py",
+        "smcstudy/core/metrics.py", "smcstudy/core/conditioning.py", "smcstudy/sweep/runner.py",
+        "smcstudy/bench/sweep_bench.py"]
+CODE_MARK = re.compile(r"<!-- measured code digest ([0-9a-f]{16}) -->")
 
 
-def loop_for(law):
+def FULL(loop):
+    return sweep_worker.outputs(loop.vr, "full")
+
+
+def code_digest():
+    h = hashlib.sha256()
+    for f in CODE:
+        h.update(f.encode() + b"\0" + (ROOT / "scripts" / f).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def container_dir(law, drive=False):
     d = pathlib.Path(tempfile.mkdtemp())
-    path = orchestrations.container_path(law)
+    path = orchestrations.container_path(law, drive)
     if not path.is_file():  # the main job makes it; after packaging alone it is not there yet
-        orchestrations.build_container(law)
+        orchestrations.build_container(law, drive)
     with zipfile.ZipFile(path) as z:
         z.extractall(d)
-    return sweep_worker.Loop(d)
+    return d
 
 
-def start(loop):
-    loop.run({}, H, H)  # leaves it used: the next start resets it
+def c_only(loop, values, stop=cosim.STOP):
+    """The container steps the whole run inside C (its internal steps): one fmi2DoStep."""
+    loop.run(values, H, H, FULL(loop))  # leaves it used: the next start resets it
+    f = loop.fmu
+    f.reset()
+    f.setupExperiment(startTime=0.0, stopTime=stop)
+    f.enterInitializationMode()
+    loop._set(values)
+    f.exitInitializationMode()
+    t0 = time.perf_counter()
+    try:
+        f.doStep(0.0, stop)
+    except Exception:  # a run that fails stops there, in C as in the sweep
+        loop.state = "failed"
+    return time.perf_counter() - t0
+
+
+def sweep_once(args, workers):
+    """(every row it ran, wall seconds from the first task submitted to the last row) of one
+    fresh sweep on a LocalCluster."""
+    out = pathlib.Path(tempfile.mkdtemp())
+    try:
+        a = sweep.parse(args + ["--workers", str(workers), "--out", str(out), "--work", str(out / "work"),
+                                "--timings", str(out / "timings.csv")])
+        result = sweep.run(a, say=lambda line: None)
+        rows = list({r["run_id"]: r for r in result["rows"] + result["held"] + result["heldout"]}.values())
+        assert len(rows) == result["ran"], (len(rows), result["ran"])
+        return rows, result["seconds"]
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def floor_of_runs(law, drive, rows):
+    """Seconds of the two C-only loops (the run's and its probe's) of every row, in this process."""
+    loop = Loop(container_dir(law, drive))
+    beta0 = float(loop.start[sweep_worker.PROBE_ANGLE])
+    total = 0.0
+    for row in rows:
+        run = replay.run_of({k: str(v) for k, v in row.items()})
+        total += c_only(loop, sweep_worker.start_values(run))
+        total += c_only(loop, sweep_worker.start_values(run, conditioning.probe_start(beta0)))
+    return total
+
+
+def ratios(laws, sweep_args):
+    """{(law, drive): (runs, sweep ms per run, two C-only loops ms per run)}."""
+    out = {}
+    for law in laws:
+        for drive in (False, True):
+            args = sweep_args + ["--laws", law] + (["--drive"] if drive else [])
+            rows, wall = sweep_once(args, 1)
+            floor = floor_of_runs(law, drive, rows)
+            out[(law, drive)] = (len(rows), 1e3 * wall / len(rows), 1e3 * floor / len(rows))
+    return out
+
+
+def ctypes_loop(loop):
+    loop.run({}, H, H, FULL(loop))
     f = loop.fmu
     f.reset()
     f.setupExperiment(startTime=0.0, stopTime=cosim.STOP)
     f.enterInitializationMode()
     f.exitInitializationMode()
-    return f
-
-
-def native(loop):
-    """The container steps the whole run in C (its internal 1 ms steps): no Python per step."""
-    f = start(loop)
-    t0 = time.perf_counter()
-    f.doStep(0.0, cosim.STOP)
-    return time.perf_counter() - t0
-
-
-def cffi_loop(loop):
-    t0 = time.perf_counter()
-    loop.run({}, cosim.STOP, H)
-    return time.perf_counter() - t0
-
-
-def ctypes_loop(loop):
-    f = start(loop)
-    vrs = list(loop.out_vr)
+    vrs = list(loop.reads(FULL(loop)))
     t0 = time.perf_counter()
     out = np.empty((N + 1, len(vrs)))
     out[0] = f.getReal(vrs)
@@ -85,97 +147,48 @@ def ctypes_loop(loop):
     return time.perf_counter() - t0
 
 
-def master(law):
+def timed(fn):
     t0 = time.perf_counter()
-    cosim.closed_loop(law)
+    fn()
     return time.perf_counter() - t0
 
 
-def metrics_time(loop):
-    trace = loop.run({}, cosim.STOP, H)
-    target = np.array([1.0, 1.0 + np.pi / 4, 1.0])
-    t0 = time.perf_counter()
-    sweep_worker.evaluate(trace, H, target)
-    return time.perf_counter() - t0
-
-
-def per_run(laws=LAWS, reps=REPS):
+def per_loop(laws, reps):
+    target = np.array([cosim.start_values(laws[0])[f"step_target[{i}]"] for i in (1, 2, 3)])
     rows = {}
     for law in laws:
-        loop = loop_for(law)
-        for name, fn in [("container stepped in C over the whole run", lambda: native(loop)),
-                         ("the sweep's loop: cffi, doStep + getReal of the outputs per step", lambda: cffi_loop(loop)),
+        loop = Loop(container_dir(law))
+        trace = loop.run({}, cosim.STOP, H, FULL(loop))
+        for name, fn in [("container stepped in C over the whole run", lambda: c_only(loop, {})),
+                         ("the sweep's loop: compiled, doStep + getReal of the outputs per step",
+                          lambda: timed(lambda: loop.run({}, cosim.STOP, H, FULL(loop)))),
                          ("the same loop through fmpy's ctypes wrappers", lambda: ctypes_loop(loop)),
-                         ("the study's fmpy master (two FMUs, extracted per run)", lambda: master(law)),
-                         ("metrics of one run", lambda: metrics_time(loop))]:
+                         ("the study's fmpy master (two FMUs, extracted per run)",
+                          lambda: timed(lambda: cosim.closed_loop(law))),
+                         ("metrics of one run", lambda: timed(lambda: sweep_worker.evaluate(trace, H, target)))]:
             rows.setdefault(name, {})[law] = statistics.median(fn() for _ in range(reps))
     return rows
 
 
-def _scaling_worker(args):
-    law, kind, reps = args
-    loop = loop_for(law)
-    fn = native if kind == "native" else cffi_loop
-    fn(loop)
-    return statistics.median(fn(loop) for _ in range(reps))
-
-
-def scaling(law="SMC", reps=2 * REPS):
-    """Time per run of each loop alone, and with two processes running it at once."""
-    out = {}
-    ctx = mp.get_context("spawn")
-    for kind in ("native", "cffi"):
-        with ctx.Pool(1) as p:
-            alone = p.map(_scaling_worker, [(law, kind, reps)])[0]
-        with ctx.Pool(2) as p:
-            pair = statistics.mean(p.map(_scaling_worker, [(law, kind, reps)] * 2))
-        out[kind] = (alone, pair, alone / pair)
-    return out
-
-
-def throughput(workers, sweep_args=SWEEP_ARGS):
-    out = pathlib.Path(tempfile.mkdtemp())
-    try:
-        args = sweep.parse(sweep_args + ["--workers", str(workers), "--out", str(out), "--work", str(out / "work")])
-        lines = []
-        sweep.run(args, say=lines.append)
-        m = re.search(r"(\d+) runs in ([\d.]+) s", "\n".join(lines))
-        return int(m.group(1)), float(m.group(2))
-    finally:
-        shutil.rmtree(out, ignore_errors=True)
-
-
-def report(rows, scale, thr, reps, default_runs):
-    (n1, s1), (n2, s2) = thr[1], thr[2]
-    r1, r2 = n1 / s1, n2 / s2
-    native_t = rows["container stepped in C over the whole run"]
-    laws = list(native_t)
+def report(r, loops, two):
     lines = ["Measured by `python -m smcstudy bench-sweep` (scripts/smcstudy/bench/sweep_bench.py; one run, this "
              "machine).", "",
-             "| one closed loop, 8 s at 1 ms, one process | " + " | ".join(f"{law} [ms]" for law in laws) + " |",
-             "|---|" + "---|" * len(laws)]
-    for name, v in rows.items():
+             "| a sweep run on 1 worker | runs | sweep run [ms] | two C-only loops [ms] | R |", "|---|---|---|---|---|"]
+    for (law, drive), (n, run, floor) in r.items():
+        lines.append(f"| {law}, {'drive' if drive else 'ideal'} loop | {n} | {run:.1f} | {floor:.1f} | "
+                     f"{run / floor:.2f} |")
+    lines.append("")
+    lines += [f"- {law}, {'drive' if drive else 'ideal'} loop: sweep run / two C-only loops = {run / floor:.2f}"
+              for (law, drive), (n, run, floor) in r.items()]
+    laws = list(next(iter(loops.values())))
+    lines += ["", "| one closed loop at the defaults, 8 s at 1 ms, one process | "
+              + " | ".join(f"{law} [ms]" for law in laws) + " |", "|---|" + "---|" * len(laws)]
+    for name, v in loops.items():
         lines.append(f"| {name} | " + " | ".join(f"{1e3 * v[law]:.1f}" for law in laws) + " |")
-    lines += ["", "| this machine, SMC loop | alone [ms per run] | two processes at once [ms per run, each] | "
-              "speed of each of the two, relative |", "|---|---|---|---|"]
-    for kind, label in (("native", "C only (the container over the whole run)"), ("cffi", "the sweep's loop")):
-        a, p, rel = scale[kind]
-        lines.append(f"| {label} | {1e3 * a:.1f} | {1e3 * p:.1f} | {rel:.2f} |")
-    eff = r2 / (2 * r1)
-    per_run_1 = s1 / n1
-    lines += ["", "| the sweep on a LocalCluster (wall time from shipping the code and FMUs to the last row) | runs | "
-              "wall [s] | runs per second |", "|---|---|---|---|",
-              *[f"| {w} worker{'s' if w > 1 else ''}, run {i // 2 + 1} | {n} | {s:.1f} | {n / s:.1f} |"
-                for i, (w, (n, s)) in enumerate(reps)], "",
-              f"- The faster run of each: 1 worker {r1:.1f} runs/s, 2 workers {r2:.1f} runs/s.",
-              f"- Parallel efficiency from 1 to 2 workers: {100 * eff:.0f}% (runs per second with 2 / twice those with "
-              f"1). The machine itself gives {100 * scale['native'][2]:.0f}% to the C-only loop and "
-              f"{100 * scale['cffi'][2]:.0f}% to the sweep's loop when two processes run it at once, without Dask.",
-              f"- Per run with 1 worker: {1e3 * per_run_1:.1f} ms, {per_run_1 / native_t['SMC']:.1f}x the C-only loop "
-              f"of SMC ({1e3 * native_t['SMC']:.1f} ms) measured here.",
-              f"- The default sweep's fronts (at most {default_runs} runs) at the 1-worker rate takes {default_runs / r1 / 60:.1f} min "
-              f"per core; a 100x larger one {100 * default_runs / r1 / 3600:.1f} h per core "
-              f"({100 * default_runs / r2 / 3600:.1f} h on this machine's 2 workers)."]
+    (n1, s1), (n2, s2) = two[1], two[2]
+    r1, r2 = n1 / s1, n2 / s2
+    lines += ["", f"- The sweep of every law ({n2} runs) on 2 workers: {r2:.1f} runs/s; on 1 worker {r1:.1f} runs/s; "
+              f"parallel efficiency {100 * r2 / (2 * r1):.0f}% (runs per second with 2 / twice those with 1)."]
     return lines
 
 
@@ -188,16 +201,14 @@ def parse(argv):
 def main(argv=()):
     args = parse(argv)
     laws, reps = (LAWS[:1], 1) if args.tiny else (LAWS, REPS)
-    rows = per_run(laws, reps)
-    scale = scaling(reps=1 if args.tiny else 2 * REPS)
-    # The host's load on the other vCPU moves these by tens of percent from run to run: each
-    # twice, alternating, and the faster of the two is used.
-    sweep_args = TINY_ARGS if args.tiny else SWEEP_ARGS
-    reps_thr = [(w, throughput(w, sweep_args)) for _ in range(1 if args.tiny else 2) for w in (1, 2)]
-    thr = {w: max((t for v, t in reps_thr if v == w), key=lambda t: t[0] / t[1]) for w in (1, 2)}
-    cfg = sweep.parse([])
-    default_runs = len(cfg.laws) * cfg.budget * cfg.mc  # the fronts' budget, at most
-    text = "\n".join(report(rows, scale, thr, reps_thr, default_runs)) + "\n"
+    r = ratios(laws, TINY_ARGS if args.tiny else R_ARGS)
+    loops = per_loop(laws, reps)
+    two_args = (TINY_ARGS + ["--laws", "SMC"]) if args.tiny else TWO_ARGS
+    two = {}
+    for w in (1, 2):
+        rows, wall = sweep_once(two_args, w)
+        two[w] = (len(rows), wall)
+    text = "\n".join(report(r, loops, two) + [f"<!-- measured code digest {code_digest()} -->"]) + "\n"
     if not args.tiny:
         readme.replace_block("sweep-bench", text)
     print(text)

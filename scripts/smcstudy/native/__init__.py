@@ -22,7 +22,7 @@ FLAGS = ["-O2", "-std=c11", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-
 CDEF = """
 long smc_loop(void *do_step, void *get_real, void *component, long n, double step,
               const unsigned int *vr, size_t nvr, double *out, int *status, int *which);
-int smc_exact_sum(const double *x, size_t n, long long *acc);
+int smc_exact_sum(const double *x, size_t n, unsigned int *digits, int *top);
 """
 FFI = cffi.FFI()
 FFI.cdef(CDEF)
@@ -79,7 +79,9 @@ def lib():
 
 
 CHUNKS = 68
-_SCALE = 1 << 1074  # the accumulator counts units of 2^-1074, the least subnormal
+_SCALE = 1 << 1074  # the integer counts units of 2^-1074, the least subnormal
+_DIGITS = FFI.new(f"unsigned int[{CHUNKS}]")
+_TOP = FFI.new("int *")
 
 
 def fsum(x):
@@ -88,8 +90,7 @@ def fsum(x):
     division). Non-finite values and magnitudes near the doubles' largest go to math.fsum
     itself, for its answer or its error."""
     a = np.ascontiguousarray(x, dtype=float).ravel()
-    acc = np.empty(CHUNKS, dtype=np.int64)
-    if lib().smc_exact_sum(FFI.cast("double *", FFI.from_buffer(a)), a.size,
-                           FFI.cast("long long *", FFI.from_buffer(acc))) == 0:
-        return sum(v << (32 * i) for i, v in enumerate(acc.tolist()) if v) / _SCALE
+    if lib().smc_exact_sum(FFI.cast("double *", FFI.from_buffer(a)), a.size, _DIGITS, _TOP) == 0:
+        total = int.from_bytes(FFI.buffer(_DIGITS), "little") + (_TOP[0] << (32 * CHUNKS))
+        return total / _SCALE
     return math.fsum(a.tolist())

@@ -53,19 +53,20 @@ long smc_loop(void *do_step, void *get_real, void *component, long n, double ste
     return n + 1;
 }
 
-/* The exact sum of x[0..n-1] as an integer times 2^-1074: acc[i] holds signed 32-bit pieces
-   of the integer's bits [32 i, 32 i + 32), summed (at most 2^31 pieces each: exact in an
-   int64). Each finite double is m 2^e with a 53-bit integer m and e >= -1074; its m is
-   shifted to bit e + 1074 and added in up to three pieces. The caller rounds the integer to
-   the nearest double once (Python's int division is correctly rounded, ties to even), so
-   the result is math.fsum's. Returns 0, or 1 if x holds a non-finite value, a magnitude of
-   2^991 or more (math.fsum may meet an intermediate overflow there and raise) or n >= 2^31. */
+/* The exact sum of x[0..n-1] as an integer times 2^-1074, in base 2^32: digits[0..CHUNKS-1]
+   (least significant first) plus *top times 2^(32 CHUNKS), *top 0 or -1 (a negative sum in
+   two's complement). Each finite double is m 2^e with a 53-bit integer m and e >= -1074;
+   its m is shifted to bit e + 1074 and added in up to three 32-bit pieces to int64
+   accumulators (at most 2^31 pieces each: exact), whose carries are then propagated. The
+   caller rounds the integer to the nearest double once (Python's int division rounds
+   correctly, ties to even), so the result is math.fsum's. Returns 0, or 1 if x holds a
+   non-finite value, a magnitude of 2^991 or more (math.fsum may meet an intermediate
+   overflow there and raise) or n >= 2^31. */
 #define CHUNKS 68
 
-int smc_exact_sum(const double *x, size_t n, long long *acc)
+int smc_exact_sum(const double *x, size_t n, unsigned int *digits, int *top)
 {
-    for (size_t i = 0; i < CHUNKS; i++)
-        acc[i] = 0;
+    long long acc[CHUNKS] = {0};
     if (n >= (size_t)1 << 31)
         return 1;
     for (size_t i = 0; i < n; i++) {
@@ -95,5 +96,13 @@ int smc_exact_sum(const double *x, size_t n, long long *acc)
             acc[c + 2] += hi;
         }
     }
+    long long carry = 0;
+    for (size_t i = 0; i < CHUNKS; i++) {
+        long long v = acc[i] + carry; /* |acc| < 2^63 - 2^32 and |carry| <= 2^31: no overflow */
+        long long low = v & 0xffffffffLL;
+        digits[i] = (unsigned int)low;
+        carry = (v - low) / 4294967296LL; /* exact: floor(v / 2^32) */
+    }
+    *top = (int)carry;
     return 0;
 }

@@ -34,8 +34,8 @@ from smcstudy.engines import orchestrations  # noqa: E402
 from smcstudy.reports import readme  # noqa: E402
 from smcstudy.reports import stamp  # noqa: E402
 from smcstudy.study import summary  # noqa: E402
-from smcstudy.sweep import sweep  # noqa: E402
-from smcstudy.sweep import sweep_report  # noqa: E402
+from smcstudy.sweep import runner as sweep  # noqa: E402
+from smcstudy.sweep import report as sweep_report  # noqa: E402
 
 RESULTS = cosim.ROOT / "results"
 # The step of the study: the controllers' own step reference (start values).
@@ -359,7 +359,7 @@ def chatter_summary(predicted, parasitic_lines):
 
 
 def main(argv):
-    """argv: options of scripts/smcstudy/sweep/sweep.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
+    """argv: options of scripts/smcstudy/sweep/runner.py for the gain sweep (e.g. --mc 40, --scheduler ADDR)."""
     # The sweep's options, checked before anything runs or is written (--help ends here).
     args = sweep.parse(["--fresh"] + list(argv), prog="python -m smcstudy study", description=(
         "The main job's study: every controller's closed loops, the figures, the engines, the chattering tables, "
@@ -390,7 +390,7 @@ def main(argv):
     predicted = prediction.write(say)
     say("== every law with the Actuator and Sensor FMUs, against the ideal loop (results/parasitic.md)")
     chatter_lines = chatter_summary(predicted, parasitic.write(say))
-    say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/sweep.py)")
+    say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/runner.py)")
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
     for (h, actuator), a in zip(DRIVE_CASES, drive_args):

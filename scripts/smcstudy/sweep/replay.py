@@ -1,27 +1,24 @@
-"""Runs of a committed sweep replayed through the worker's loop outside Dask: each row's
-run (its gains, plant and disturbance) is run again and every field it writes compared
-with the committed one, as the CSV holds it. The loop and the metrics may change how they
-compute, never what a row says: fmu-tests/test_sweep_replay.py replays a sample of every
-sweep."""
+"""Committed rows of a sweep rerun through the worker's code outside Dask: each row's run
+(its gains, plant and disturbance) run again in the sweep's container and written as
+runs.csv writes it. The loop and the metrics may change how they compute, never what a
+row says: fmu-tests/test_sweep.py compares the lines of every sweep with the committed ones."""
 
 import csv
 import io
 import json
-import random
-import tempfile
+import pathlib
 import zipfile
 
 from smcstudy.core import cosim
 from smcstudy.core import drive as drive_variant
 from smcstudy.engines import orchestrations
-from smcstudy.sweep import sweep
-from smcstudy.sweep import sweep_worker
+from smcstudy.sweep import grid as sweep_grid
+from smcstudy.sweep import runner as sweep
+from smcstudy.sweep import worker as sweep_worker
 
 # What the sweep sets on a run; the rest of a row is what the run measured.
-INPUTS = ("run_id", "scenario", "law", "point", "default", "mc", "plant") + tuple(sweep.sweep_grid.GAINS) \
+INPUTS = ("run_id", "scenario", "law", "point", "default", "mc", "plant") + tuple(sweep_grid.GAINS) \
     + ("Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth")
-# Written by the worker but kept out of the tables (timings.csv).
-UNTABLED = ("seconds", "worker")
 
 
 def run_of(row):
@@ -36,37 +33,38 @@ def run_of(row):
     return run
 
 
-def as_csv(row):
-    """A row's fields as runs.csv writes them."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=sweep.FIELDS, extrasaction="ignore", lineterminator="\n")
-    w.writerow(row)
-    return next(csv.reader([buf.getvalue()]))
+def line_of(row):
+    """A row as runs.csv writes it (the csv module's quoting, no line end)."""
+    buf = io.StringIO(newline="")
+    csv.DictWriter(buf, fieldnames=sweep.FIELDS, extrasaction="ignore").writerow(row)
+    return buf.getvalue().rstrip("\r\n")
 
 
-def sample(folder, n, seed=0):
-    """`n` committed rows of the sweep in `folder` (seeded), with its config."""
+def committed(folder):
+    """(runs.csv's lines, its rows as dicts) of the sweep in `folder`."""
+    lines = (folder / "runs.csv").read_text().splitlines()
+    return lines, list(csv.DictReader(lines))
+
+
+def containers(folder, laws, workdir):
+    """{law: the unpacked container of the sweep in `folder`} (its loop kind, step and Actuator)."""
     config = json.loads((folder / "config.json").read_text())
-    with open(folder / "runs.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    return config, random.Random(seed).sample(rows, min(n, len(rows)))
-
-
-def replay(folder, n, seed=0):
-    """[(run_id, field, committed, now)] of every field that differs in `n` replayed rows."""
-    config, rows = sample(folder, n, seed)
     actuator = {k: config[k] for k in drive_variant.SETTABLE if k in config}
     dirs = {}
-    for law in sorted({r["law"] for r in rows}):
-        d = tempfile.mkdtemp(prefix=f"replay-{law}-")
-        with zipfile.ZipFile(orchestrations.build_container(law, config["drive"], config["step"], actuator)) as z:
-            z.extractall(d)
+    for law in sorted(set(laws)):
+        d = pathlib.Path(workdir) / f"{folder.name}-{law}"
+        if not (d / "modelDescription.xml").exists():  # never unpack over a library already loaded
+            with zipfile.ZipFile(orchestrations.build_container(law, config["drive"], config["step"], actuator)) as z:
+                z.extractall(d)
         dirs[law] = d
+    return config, dirs
+
+
+def lines(folder, run_ids, workdir):
+    """The rows `run_ids` of the sweep in `folder` rerun now, in that order, as runs.csv lines."""
+    _, rows = committed(folder)
+    by_id = {r["run_id"]: r for r in rows}
+    picked = [by_id[i] for i in run_ids]
+    config, dirs = containers(folder, [r["law"] for r in picked], workdir)
     target = [cosim.start_values(config["laws"][0])[f"step_target[{i}]"] for i in (1, 2, 3)]
-    diffs = []
-    for row in rows:
-        now = sweep_worker.run_one(run_of(row), config["stop"], config["step"], target, dirs)
-        for field, (a, b) in zip(sweep.FIELDS, zip(as_csv(row), as_csv(now))):
-            if a != b:
-                diffs.append((row["run_id"], field, a, b))
-    return diffs
+    return [line_of(sweep_worker.run_one(run_of(r), config["stop"], config["step"], target, dirs)) for r in picked]

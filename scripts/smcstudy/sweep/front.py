@@ -12,7 +12,7 @@ import numpy as np
 from smcstudy.core import decimals
 from smcstudy.core.conditioning import WELL
 from smcstudy.core.gains import GAINS
-from smcstudy.sweep import sweep_grid
+from smcstudy.sweep import grid as sweep_grid
 
 ERR, CHAT = "rms_error_late", "chattering_rms"
 SUMMARIZED = (ERR, CHAT, "chattering_tv", "chattering_rms_step", "torque_tv", "peak_torque", "rise_time_mean")

@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-from smcstudy.sweep import sweep_compare as sc
-from smcstudy.sweep.sweep_front import CHAT, ERR
+from smcstudy.sweep import compare as sc
+from smcstudy.sweep.front import CHAT, ERR
 
 SEED = sc.SEED + 2
 

@@ -21,11 +21,11 @@ from smcstudy.core import cosim  # noqa: E402
 from smcstudy.core import inertia  # noqa: E402
 from smcstudy.core import models  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
-from smcstudy.sweep import sweep_compare  # noqa: E402
+from smcstudy.sweep import compare as sweep_compare  # noqa: E402
 from smcstudy.study import summary  # noqa: E402
-from smcstudy.sweep import sweep_grid  # noqa: E402
-from smcstudy.sweep import sweep_front  # noqa: E402
-from smcstudy.sweep.sweep_front import CHAT, ERR, SUMMARIZED, front, points  # noqa: E402
+from smcstudy.sweep import grid as sweep_grid  # noqa: E402
+from smcstudy.sweep import front as sweep_front  # noqa: E402
+from smcstudy.sweep.front import CHAT, ERR, SUMMARIZED, front, points  # noqa: E402
 
 COLORS = models.COLORS
 # A gain point's median chattering within this factor of its plants' median floor is "at the
@@ -257,7 +257,7 @@ def dominance_lines(doms, gains):
     if not doms:
         return []
     out = ["", "Where two fronts share no error level and one dominates on the selection plants, the dominance on the "
-           "held-out plants (sweep_dominance.py): A's point dominating B's point nearest to A's front in error; per "
+           "held-out plants (dominance.py): A's point dominating B's point nearest to A's front in error; per "
            "run both ratios A/B, their medians and 95% intervals, fixed-choice and with the selection (resamples of "
            "the selection plants that re-derive both fronts and the pair; defined where the fronts still share no "
            "error level and A's still dominates). Resolved needs all four intervals below 1.", "",
@@ -306,7 +306,7 @@ def conditioning_lines(rows):
 
 def mechanism_lines(rows, kb_limit, step):
     from smcstudy.core import conditioning
-    from smcstudy.sweep import sweep_mechanism as mech
+    from smcstudy.sweep import mechanism as mech
     beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
     target = cosim.start_values("SMC")["step_target[2]"]
     out = ["| law | linear gain | outcome | bound at | runs | predicted and seen | predicted only | seen only | "
@@ -334,7 +334,7 @@ def scan_lines(rows, defaults, step):
     scan = sweep_grid.scan_points("PDParallelSMC", defaults)
     if not scan:
         return []
-    from smcstudy.sweep import sweep_mechanism as mech
+    from smcstudy.sweep import mechanism as mech
     beta0 = cosim.start_values("SphericalMotor")["q0[2]"]
     by = {}
     for r in rows:

@@ -5,13 +5,11 @@ one ulp (the conditioning probe, core/conditioning): a run whose metrics move be
 tolerance is ill-conditioned, its numbers set by rounding, not by the law; a run that
 comes near the Euler angles' singularity is near-singular. Neither is scored.
 
-The container FMUs travel from the client to every worker inside a Dask worker plugin, are
-extracted once per worker and loaded and instantiated once per worker process; a run
-resets the instance and runs it. fmpy loads the FMU and makes the set-up calls; the loop
-calls its C functions through cffi: per step one fmi2DoStep and one fmi2GetReal of q, the
-applied torque, tau_dist and the command."""
+The container FMUs and the compiled loop (smcstudy.native) travel from the client to every
+worker inside a Dask worker plugin, are extracted once per worker and loaded and
+instantiated once per worker process (core/loop.Loop); a run resets the instance and runs
+it, all its steps in one call into compiled code."""
 
-import ctypes
 import hashlib
 import io
 import math
@@ -23,13 +21,10 @@ import zipfile
 
 import numpy as np
 from distributed import WorkerPlugin, get_worker
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
-    fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free
 
 from smcstudy import native
-from smcstudy.native import FFI
 from smcstudy.core import conditioning
+from smcstudy.core.loop import FMUFailed, Loop
 from smcstudy.core import gains
 from smcstudy.core import inertia
 from smcstudy.core import metrics
@@ -38,18 +33,21 @@ PLUGIN = "smc-fmu-loops"
 # The trace's columns: q, the applied torque, tau_dist and the controller's command. Without
 # the drive the applied torque is the command; with it (the container exposes actuator.tau)
 # it is the actuator's output.
-def outputs(names):
+# What a loop reads each step: "full" all four, "main" all but tau_dist (known from an
+# earlier run of the same disturbance: Disturbances), "probe" q and the applied torque (its
+# metrics need no more). Reading tau_dist makes the plant evaluate its deferred outputs,
+# about a fifth of a step's cost.
+READS = {"full": ("plant.q", "applied", "plant.tau_dist", "controller.tau"),
+         "main": ("plant.q", "applied", "controller.tau"),
+         "probe": ("plant.q", "applied")}
+
+
+def outputs(names, kind="full"):
     applied = "actuator.tau" if "actuator.tau[1]" in names else "controller.tau"
-    return [f"{n}[{i}]" for n in ("plant.q", applied, "plant.tau_dist", "controller.tau") for i in (1, 2, 3)]
+    return [f"{applied if n == 'applied' else n}[{i}]" for n in READS[kind] for i in (1, 2, 3)]
 WARNING = 1  # fmi2OK = 0, fmi2Warning = 1; Discard, Error, Fatal end the run
 PLANT_PARAMETERS = ("Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth")
 PROBE_ANGLE = "plant.q0[2]"
-
-
-class FMUFailed(Exception):
-    """The FMU of a run failed (an error status or Discard): a result, recorded with its
-    reason. Anything else a task raises (a worker without the FMUs, a lost scheduler) is
-    not a result: the task fails, and the client leaves its runs undone."""
 
 
 class LoopFMUs(WorkerPlugin):
@@ -86,97 +84,6 @@ def _unpack(d, write):
         except OSError:  # another process of this worker got there first
             shutil.rmtree(tmp, ignore_errors=True)
     return d
-
-
-class Loop:
-    """One loaded container FMU and one instance of it; run() is one closed loop, from a
-    reset instance (fmi2Reset: back to the state after instantiation), or a new one after
-    a failed run."""
-
-    def __init__(self, unzip_dir):
-        md = read_model_description(str(pathlib.Path(unzip_dir) / "modelDescription.xml"))
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.type = {v.name: v.type for v in md.modelVariables}
-        self.start = {v.name: v.start for v in md.modelVariables}
-        self.messages = []
-
-        def log(env, instance, status, category, message):
-            self.messages.append(message.decode(errors="replace"))
-
-        self._logger = fmi2CallbackLoggerTYPE(log)
-        self.callbacks = fmi2CallbackFunctions(logger=self._logger,
-                                               allocateMemory=fmi2CallbackAllocateMemoryTYPE(calloc),
-                                               freeMemory=fmi2CallbackFreeMemoryTYPE(free))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip_dir),
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="loop")
-        # The two functions of the loop, from the library fmpy loaded (it stays loaded as long as self.fmu).
-        self._fns = [FFI.cast("void *", ctypes.cast(getattr(self.fmu.dll, f), ctypes.c_void_p).value)
-                     for f in ("fmi2DoStep", "fmi2GetReal")]
-        self.nout = len(outputs(self.vr))
-        self.out_vr = FFI.new(f"unsigned int[{self.nout}]", [self.vr[n] for n in outputs(self.vr)])
-        self.filled = 0  # rows of the last run's trace (all, or up to a failure)
-        self._out = None
-        self.state = "fresh"  # fresh, used (reset before the next run), failed (replaced)
-        self.fmu.instantiate(callbacks=self.callbacks)
-
-    def _set(self, values):
-        """All Integer values in one call, all Real ones in another."""
-        ints = [(self.vr[n], int(v)) for n, v in values.items() if self.type[n] == "Integer"]
-        reals = [(self.vr[n], float(v)) for n, v in values.items() if self.type[n] != "Integer"]
-        for setter, pairs in ((self.fmu.setInteger, ints), (self.fmu.setReal, reals)):
-            if pairs:
-                setter([vr for vr, _ in pairs], [v for _, v in pairs])
-
-    def run(self, start_values, stop, step):
-        """q, tau and tau_dist at t_k = k step, k = 0..n (n = stop / step); FMUFailed on an
-        FMU error (self.trace() then holds the rows up to it)."""
-        try:
-            return self._run(start_values, stop, step)
-        except FMUFailed:
-            raise
-        except Exception as e:  # fmpy's checked calls: an FMU error status
-            raise FMUFailed(f"{type(e).__name__}: {e}") from e
-
-    def _run(self, start_values, stop, step):
-        self.messages.clear()
-        f = self.fmu
-        if self.state == "failed":
-            # fmpy's container runtime does not recover from a failed step by fmi2Reset (its
-            # next step then expects the old time): a new instance.
-            f.fmi2FreeInstance(f.component)
-            f.instantiate(callbacks=self.callbacks)
-        elif self.state == "used":
-            f.reset()
-        self.state = "failed"
-        f.setupExperiment(startTime=0.0, stopTime=stop)
-        f.enterInitializationMode()
-        self._set(start_values)
-        f.exitInitializationMode()
-        out = self._steps(round(stop / step), step)
-        self.state = "used"
-        return out
-
-    def _steps(self, n, step):
-        """n steps in native.smc_loop: one call, the trace written into one array."""
-        if self._out is None or self._out.shape[0] != n + 1:
-            self._out = np.empty((n + 1, self.nout))
-        status, which = FFI.new("int *"), FFI.new("int *")
-        self.filled = native.lib().smc_loop(*self._fns, FFI.cast("void *", self.fmu.component), n, step,
-                                            self.out_vr, self.nout, FFI.cast("double *", FFI.from_buffer(self._out)),
-                                            status, which)
-        if status[0] != 0:
-            t = (self.filled - 1) * step
-            where = ("fmi2GetReal at t = 0", f"fmi2DoStep at t = {t:g}", f"fmi2GetReal at t = {t + step:g}")
-            self.filled = max(self.filled, 0)
-            raise FMUFailed(self._why(where[which[0]]))
-        return self._out.copy()
-
-    def trace(self):
-        """The rows the last run filled."""
-        return self._out[:self.filled].copy()
-
-    def _why(self, where):
-        return f"{where} failed: " + ("; ".join(self.messages[-3:]) or "no message")
 
 
 _loops = {}
@@ -252,12 +159,58 @@ def trajectory(trace, run, step, complete=True):
                                  "floor_rms": floor_of(trace, run, step, complete)})
 
 
+class Disturbances:
+    """The tau_dist traces a worker process has read, by plant and disturbance. The plant's
+    disturbance is a function of time and its disturbance parameters alone (docs/spec.md,
+    the plant), whatever the loop does: the first complete run of a disturbance reads it,
+    the later ones (other gains, other laws) take it from here and read only q and the
+    torques. fmu-tests/test_sweep_replay.py holds the rows equal to those read every run."""
+    LIMIT = 512  # traces kept (8 s at 0.25 ms: 0.8 MB each)
+
+    def __init__(self):
+        self.traces = {}
+
+    @staticmethod
+    def key(the_loop, run, n, step):
+        return (the_loop.plant, run["disturbance_std"], run["disturbance_seed"], run["disturbance_kind"],
+                run["disturbance_bandwidth"], n, step)
+
+    def get(self, key):
+        return self.traces.get(key)
+
+    def keep(self, key, tau_dist):
+        if len(self.traces) >= self.LIMIT:
+            self.traces.pop(next(iter(self.traces)))  # the oldest
+        self.traces[key] = tau_dist.copy()
+
+
+_disturbances = Disturbances()
+
+
+def with_disturbance(trace, known):
+    """A "main" trace [q, applied, command] as a "full" one [q, applied, tau_dist, command]."""
+    return np.column_stack([trace[:, :6], known[:len(trace)], trace[:, 6:9]])
+
+
 def measure(the_loop, values, run, stop, step, target, facts=True):
-    """One closed loop -> (status, metrics, trajectory facts; {} unless `facts`)."""
+    """One closed loop -> (status, metrics, trajectory facts; {} unless `facts`). Without
+    `facts` (the probe) it reads only q and the applied torque."""
+    n = round(stop / step)
+    key = Disturbances.key(the_loop, run, n, step)
+    known = _disturbances.get(key) if facts else None
+    kind = "probe" if not facts else "main" if known is not None else "full"
     try:
-        trace = the_loop.run(values, stop, step)
+        trace = the_loop.run(values, stop, step, outputs(the_loop.vr, kind))
     except FMUFailed as e:  # an FMU error or Discard: recorded with its reason, on one line
-        return "failed: " + " ".join(str(e).split()), {}, trajectory(the_loop.trace(), run, step, False) if facts else {}
+        if not facts:
+            return "failed: " + " ".join(str(e).split()), {}, {}
+        part = the_loop.trace()
+        part = with_disturbance(part, known) if kind == "main" else part
+        return "failed: " + " ".join(str(e).split()), {}, trajectory(part, run, step, False)
+    if kind == "main":
+        trace = with_disturbance(trace, known)
+    elif kind == "full":
+        _disturbances.keep(key, trace[:, 6:9])
     m, tracked = evaluate(trace, step, np.asarray(target), probe=not facts)
     return ("ok" if tracked else "not tracked"), m, trajectory(trace, run, step) if facts else {}
 

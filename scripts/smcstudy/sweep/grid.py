@@ -109,7 +109,7 @@ def fmu_digest(laws, drive=False):
 
 
 # The code that turns a run into its row: a change to it makes the earlier rows another sweep's.
-ROW_CODE = ("sweep/sweep_worker.py", "core/metrics.py", "core/conditioning.py", "core/inertia.py", "core/gains.py")
+ROW_CODE = ("sweep/worker.py", "core/metrics.py", "core/conditioning.py", "core/inertia.py", "core/gains.py")
 
 
 def code_digest():

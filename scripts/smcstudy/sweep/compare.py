@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from smcstudy.sweep.sweep_front import CHAT, ERR, front, gains_of, scored
+from smcstudy.sweep.front import CHAT, ERR, front, gains_of, scored
 
 MATCH = 1.1  # compared median errors within 10% of each other
 FLOOR_FACTOR = 2.0  # a chattering figure within 2x of the floor reads "at the floor"

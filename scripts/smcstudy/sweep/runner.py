@@ -1,9 +1,9 @@
 """The gain sweep on Dask: every law's attenuation gains in rounds that refine its front
-(sweep_grid.py, sweep_front.py), each point against the same Monte-Carlo plants, one closed
-loop and its conditioning probe per run in the law's container FMU (sweep_worker.py); then
-the comparisons at equal error, evaluated on held-out plants (sweep_compare.py; where two
-fronts share no error level, the dominance of one over the other: sweep_dominance.py), robustness
-runs under the held disturbance, and the report (sweep_report.py).
+(grid.py, front.py), each point against the same Monte-Carlo plants, one closed
+loop and its conditioning probe per run in the law's container FMU (worker.py); then
+the comparisons at equal error, evaluated on held-out plants (compare.py; where two
+fronts share no error level, the dominance of one over the other: dominance.py), robustness
+runs under the held disturbance, and the report (report.py).
 
 By default an in-process LocalCluster uses this machine's cores; --scheduler ADDRESS runs
 the same sweep on an existing cluster (the workers get the FMUs and the worker code from
@@ -32,8 +32,8 @@ from smcstudy.core import inertia
 from smcstudy.core import metrics
 from smcstudy.engines import orchestrations
 from smcstudy.sweep import progress
-from smcstudy.sweep import sweep_front
-from smcstudy.sweep import sweep_grid
+from smcstudy.sweep import front as sweep_front
+from smcstudy.sweep import grid as sweep_grid
 
 OUT = cosim.ROOT / "results" / "sweep"
 WORK = cosim.ROOT / "target" / "sweep" / "work"
@@ -221,7 +221,7 @@ def client_for(args):
 def ship(client, laws, drive, step, actuator):
     """Worker code and the laws' container FMUs (stepping their components at `step`, the
     Actuator's `actuator` parameters set), from this client to every worker."""
-    from smcstudy.sweep import sweep_worker
+    from smcstudy.sweep import worker as sweep_worker
     client.upload_file(str(package_zip()))
     files = {law: orchestrations.build_container(law, drive, step, actuator).read_bytes() for law in laws}
     client.register_plugin(sweep_worker.LoopFMUs(files, native.build().read_bytes()))
@@ -240,7 +240,7 @@ def package_zip():
 
 
 def submit(client, todo, batch, target, step):
-    from smcstudy.sweep import sweep_worker
+    from smcstudy.sweep import worker as sweep_worker
     futures = {}
     for i in range(0, len(todo), batch):
         chunk = todo[i:i + batch]
@@ -388,8 +388,8 @@ def heldout(runner, args, rows, nominal, say):
     """The comparisons at equal error and the dominances where fronts share no error level
     (all points, and sliding-mode design points only): chosen on the selection plants,
     evaluated on held-out plants. -> {"all": {...}, "design": {...}}"""
-    from smcstudy.sweep import sweep_compare as sc
-    from smcstudy.sweep import sweep_dominance as sd
+    from smcstudy.sweep import compare as sc
+    from smcstudy.sweep import dominance as sd
     sel = {law: sc.Table(rows[law]) for law in args.laws}
     plans, doms = {}, {}
     for key, design in (("all", False), ("design", True)):
@@ -426,7 +426,7 @@ def heldout(runner, args, rows, nominal, say):
 
 def robustness(runner, laws, rows, mc_plants):
     """Each law's default and knee point under the held disturbance, on the same plants."""
-    from smcstudy.sweep import sweep_report
+    from smcstudy.sweep import report as sweep_report
     runs = []
     for law in laws:
         agg = sweep_front.points(rows[law])
@@ -462,7 +462,8 @@ def run(args, say=print):
     return {"rows": [r for law in args.laws for r in rows[law]], "held": held, "heldout": held_rows,
             "comparisons": comparisons, "rounds": rounds, "mc": args.mc, "budget": args.budget,
             "heldout_plants": args.heldout, "kb_limit": kb_limit(mc_plants, args.step), "laws": args.laws,
-            "drive": args.drive, "out": args.out, "step": args.step, "actuator": args.actuator}
+            "drive": args.drive, "out": args.out, "step": args.step, "actuator": args.actuator,
+            "ran": runner.ran, "seconds": runner.seconds}
 
 
 def rewrite(src, dst, order):
@@ -501,7 +502,7 @@ def main(argv):
     except LostRuns as e:
         raise SystemExit(f"sweep: {e}")
     if not args.no_report:
-        from smcstudy.sweep import sweep_report
+        from smcstudy.sweep import report as sweep_report
         sweep_report.write(result, args.out)
     ok = np.mean([r["status"] == "ok" for r in result["rows"]])
     print(f"  {len(result['rows'])} runs in {args.out / 'runs.csv'}; {100 * ok:.1f}% tracked the step")
