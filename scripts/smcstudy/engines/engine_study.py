@@ -8,6 +8,7 @@ import time
 import numpy as np
 
 from smcstudy.core import cosim
+from smcstudy.engines import container_run
 from smcstudy.engines import engines
 from smcstudy.engines import orchestrations
 from smcstudy.engines import osp
@@ -68,13 +69,17 @@ def drive_run(say=print):
     for c in cosim.CONTROLLERS:
         orchestrations.write_ssp(c, drive=True)
         osp.write_osp(c, drive=True)
+        # The master's loop on each engine's schedule and clock, and the Gauss-Seidel loop (from
+        # the drive's container, bit for bit the master's): once per scenario.
+        refs = {(s, clock): cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=clock,
+                                              parasitics=DRIVE)
+                for s in cosim.SCENARIOS for clock in sorted(set(engines.CLOCK.values()))}
+        gauss_seidel = {s: container_run.closed_loop(c, cosim.SCENARIOS[s], drive=True) for s in cosim.SCENARIOS}
         for e in engines.SOURCES:
             row = {"engine": engines.SOURCES[e], "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0}
             for s in cosim.SCENARIOS:
                 r = engines.run(e, c, s, drive=True)
-                ref = cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=engines.CLOCK[e],
-                                        parasitics=DRIVE)
-                gs = cosim.closed_loop(c, cosim.SCENARIOS[s], parasitics=DRIVE)
+                ref, gs = refs[s, engines.CLOCK[e]], gauss_seidel[s]
                 row["vs_master_q"] = max(row["vs_master_q"], float(np.abs(r["q"] - ref["q"]).max()))
                 row["vs_master_tau"] = max(row["vs_master_tau"],
                                            float(np.abs(r["tau_used"] - ref["tau_in"][:-1]).max()))
@@ -97,12 +102,11 @@ def delay_equivalent(scenario="nominal", say=print):
     out = {}
     for c in cosim.CONTROLLERS:
         jacobi = cosim.closed_loop(c, cosim.SCENARIOS[scenario], scheme="jacobi-exchanged", parasitics=DRIVE)
-        gs = cosim.closed_loop(c, cosim.SCENARIOS[scenario], parasitics=DRIVE)
+        gs = container_run.closed_loop(c, cosim.SCENARIOS[scenario], drive=True)
         gap = float(np.abs(jacobi["q"] - gs["q"]).max())
         residual = {}
         for k in DELAY_STEPS:
-            delayed = {**DRIVE, "Actuator": {**DRIVE["Actuator"], "delay": k * cosim.STEP}}
-            r = cosim.closed_loop(c, cosim.SCENARIOS[scenario], parasitics=delayed)
+            r = container_run.closed_loop(c, cosim.SCENARIOS[scenario], drive=True, actuator={"delay": k * cosim.STEP})
             residual[k] = float(np.abs(jacobi["q"] - r["q"]).max())
         out[c] = (gap, residual)
         say(f"  {c}: Jacobi vs Gauss-Seidel {gap * 1e3:.2f} mrad; with the delay k h: "

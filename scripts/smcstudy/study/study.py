@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 
 from smcstudy.chatter import parasitic  # noqa: E402
 from smcstudy.chatter import prediction  # noqa: E402
+from smcstudy.chatter import pool  # noqa: E402
 from smcstudy.study import computed_torque  # noqa: E402
 from smcstudy.study import answer  # noqa: E402
 from smcstudy.study import drive_answer  # noqa: E402
@@ -28,6 +29,7 @@ from smcstudy.core import conditioning  # noqa: E402
 from smcstudy.core import drive as drive_variant  # noqa: E402
 from smcstudy.core import cosim  # noqa: E402
 from smcstudy.core import models  # noqa: E402
+from smcstudy.engines import container_run  # noqa: E402
 from smcstudy.engines import engine_study  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
 from smcstudy.engines import orchestrations  # noqa: E402
@@ -52,6 +54,24 @@ def say(msg):
     print(msg, flush=True)
 
 
+class Stages:
+    """Each stage of the study said as it starts ("== name") and its time as it ends
+    ("-- 12.3 s: name"): scripts/run.sh lists them at the end of the main job."""
+
+    def __init__(self):
+        self.name, self.t0 = None, 0.0
+
+    def start(self, name):
+        self.end()
+        say(f"== {name}")
+        self.name, self.t0 = name, time.perf_counter()
+
+    def end(self):
+        if self.name is not None:
+            say(f"-- {time.perf_counter() - self.t0:.1f} s: {self.name}")
+            self.name = None
+
+
 def write_trace(path, r):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -62,7 +82,7 @@ def write_trace(path, r):
 def closed_loop(c, pp, values=None):
     if c == computed_torque.NAME:
         return computed_torque.closed_loop(pp, TARGET, cosim.start_values("SMC")["lambda[1]"])
-    return cosim.closed_loop(c, pp, values)
+    return container_run.closed_loop(c, pp, values)
 
 
 def _facts(r):
@@ -267,25 +287,29 @@ def fuzzy_with_equivalent():
 def check_orchestrations(stop=cosim.STOP):
     """SSP and container runs of every controller (nominal and uncertain, whole runs)
     against the master: the container must match the Gauss-Seidel master, the SSP the
-    Jacobi schedule fmpy.ssp uses."""
-    out = []
-    for c in cosim.CONTROLLERS:
-        orchestrations.write_ssp(c)
-        orchestrations.build_container(c)
-        for s, pp in cosim.SCENARIOS.items():
-            gs = cosim.closed_loop(c, pp, stop=stop)
-            jac = cosim.closed_loop(c, pp, stop=stop, scheme="jacobi")
-            _, q_ssp, _ = orchestrations.run_ssp(c, s, stop=stop)
-            _, q_ct, _ = orchestrations.run_container(c, s, stop=stop)
-            n = len(q_ssp)
-            assert len(q_ct) == len(gs["q"]), "the container run is not the whole run"
-            out.append({
-                "controller": c, "scenario": s,
-                "container_vs_master": float(np.abs(q_ct - gs["q"]).max()),
-                "ssp_vs_jacobi_master": float(np.abs(q_ssp - jac["q"][1:n + 1]).max()),
-                "jacobi_vs_gauss_seidel": float(np.abs(jac["q"] - gs["q"]).max()),
-            })
+    Jacobi schedule fmpy.ssp uses. One process per controller (pool: the same numbers)."""
+    out = [row for rows in pool.starmap(orchestration_rows, [(c, stop) for c in cosim.CONTROLLERS]) for row in rows]
     say(f"  SSP files and container FMUs written to {cosim.FMU_DIR} and checked")
+    return out
+
+
+def orchestration_rows(c, stop):
+    orchestrations.write_ssp(c)
+    orchestrations.build_container(c)
+    out = []
+    for s, pp in cosim.SCENARIOS.items():
+        gs = cosim.closed_loop(c, pp, stop=stop)
+        jac = cosim.closed_loop(c, pp, stop=stop, scheme="jacobi")
+        _, q_ssp, _ = orchestrations.run_ssp(c, s, stop=stop)
+        _, q_ct, _ = orchestrations.run_container(c, s, stop=stop)
+        n = len(q_ssp)
+        assert len(q_ct) == len(gs["q"]), "the container run is not the whole run"
+        out.append({
+            "controller": c, "scenario": s,
+            "container_vs_master": float(np.abs(q_ct - gs["q"]).max()),
+            "ssp_vs_jacobi_master": float(np.abs(q_ssp - jac["q"][1:n + 1]).max()),
+            "jacobi_vs_gauss_seidel": float(np.abs(jac["q"] - gs["q"]).max()),
+        })
     return out
 
 
@@ -366,39 +390,41 @@ def main(argv):
         "then the gain sweeps (ideal loop and drive), into results/. The options are the gain sweep's."))
     drive_args = [sweep.parse(drive_sweep_options(args, h, a)) for h, a in DRIVE_CASES]
     t0, started = time.perf_counter(), time.time()
-    say("== closed loops (8 s at 1 ms)")
+    stages = Stages()
+    stages.start("closed loops (8 s at 1 ms)")
     runs, table = run_all()
     md_table = write_metrics(table)
-    say("== figures")
+    stages.start("figures")
     plot_tracking(runs)
     for s in SCENARIOS:
         plot_torques(runs, s)
     plot_surface(runs)
     plot_bars(table)
-    say("== boundary layer sweep")
+    stages.start("boundary layer sweep")
     phis = phi_sweep()
-    say("== switching-gain sweep and FuzzySMC with its equivalent term")
+    stages.start("switching-gain sweep and FuzzySMC with its equivalent term")
     ksweep = k_sweep()
     fuzzy_eq = fuzzy_with_equivalent()
-    say("== SSP and container orchestrations")
+    stages.start("SSP and container orchestrations")
     orch = check_orchestrations()
-    say("== co-simulation engines: libcosim (OSP, SSP) and Ecos (SSP)")
+    stages.start("co-simulation engines: libcosim (OSP, SSP) and Ecos (SSP)")
     engine_rows = engine_study.run(runs, say)
     engine_lines = engine_study.lines(engine_rows) + [""] + engine_study.drive_lines(engine_study.drive_run(say))
     engine_lines += engine_study.delay_lines(engine_study.delay_equivalent(say=say))
-    say("== chattering predicted by the describing function against the loop (results/prediction.md)")
+    stages.start("chattering predicted by the describing function against the loop (results/prediction.md)")
     predicted = prediction.write(say)
-    say("== every law with the Actuator and Sensor FMUs, against the ideal loop (results/parasitic.md)")
+    stages.start("every law with the Actuator and Sensor FMUs, against the ideal loop (results/parasitic.md)")
     chatter_lines = chatter_summary(predicted, parasitic.write(say))
-    say("== gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/runner.py)")
+    stages.start("gain sweep x Monte-Carlo plants, on Dask (scripts/smcstudy/sweep/runner.py)")
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
     for (h, actuator), a in zip(DRIVE_CASES, drive_args):
-        say(f"== the same with the drive (Actuator and Sensor) in the loop at {drive_setting(h, actuator)}, smaller "
+        stages.start(f"the same with the drive (Actuator and Sensor) in the loop at {drive_setting(h, actuator)}, smaller "
             "(docs/chattering.md)")
         chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h, actuator)
     chatter_lines += [""] + drive_answer.lines([(drive_setting(h, actuator), a.out) for (h, actuator), a
                                                 in zip(DRIVE_CASES, drive_args)], args.out)
+    stages.start("the answer, the summary and the manifest")
     readme.replace_block("answer", "\n".join(answer.block(answer_cases(args, drive_args))))
     t_sweep = time.perf_counter() - t_sweep
     summary.write(RESULTS, runs, table, md_table, phis, ksweep, fuzzy_eq, orch, TARGET,
@@ -410,6 +436,7 @@ def main(argv):
     written = [f for f in RESULTS.rglob("*") if f.is_file() and f.stat().st_mtime >= started - 1
                and "traces" not in f.relative_to(RESULTS).parts and f.name != "stamp.json"]
     stamp.write_manifest(RESULTS, written)
+    stages.end()
     total = time.perf_counter() - t0
     say(f"wrote {RESULTS}/ (metrics, figures, traces, summary.md) in {total:.1f} s")
     # For the main job's time split (scripts/run.sh reads these two lines).

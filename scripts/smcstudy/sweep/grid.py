@@ -109,7 +109,8 @@ def fmu_digest(laws, drive=False):
 
 
 # The code that turns a run into its row: a change to it makes the earlier rows another sweep's.
-ROW_CODE = ("sweep/worker.py", "core/metrics.py", "core/conditioning.py", "core/inertia.py", "core/gains.py")
+ROW_CODE = ("sweep/worker.py", "core/loop.py", "native/native.c", "native/__init__.py", "core/metrics.py",
+            "core/conditioning.py", "core/inertia.py", "core/gains.py")
 
 
 def code_digest():
