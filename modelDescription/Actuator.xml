@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="Actuator" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f107}"
   description="Actuator: commanded torque to applied torque per axis, through a torque limit, a pure delay, a slew-rate limit and one or two first-order lags, integrated exactly over each step"
-  generationTool="smc-fmu 0.2.0" version="0.2.0"
+  generationTool="smc-fmu 0.2.1" version="0.2.1"
   author="The smc-fmu authors" copyright="Copyright (c) 2026 The smc-fmu authors" license="MIT (see documentation/LICENSE.txt)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Actuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"

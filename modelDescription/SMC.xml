@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="SMC" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f002}"
   description="Conventional sliding mode controller: tau = tau_eq - K sgn(S)"
-  generationTool="smc-fmu 0.2.0" version="0.2.0"
+  generationTool="smc-fmu 0.2.1" version="0.2.1"
   author="The smc-fmu authors" copyright="Copyright (c) 2026 The smc-fmu authors" license="MIT (see documentation/LICENSE.txt)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SMC" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="SphericalMotor" guid="{6d0c8a52-3f1e-4b7a-9c2d-51a7e0b3f101}"
   description="3-DOF spherical motor: rigid axisymmetric rotor in ZYZ Euler angles, H(q) q'' + B(q) v1 + C(q) v2 = tau + tau_dist, with forward kinematics and a reproducible disturbance (held or band-limited)"
-  generationTool="smc-fmu 0.2.0" version="0.2.0"
+  generationTool="smc-fmu 0.2.1" version="0.2.1"
   author="The smc-fmu authors" copyright="Copyright (c) 2026 The smc-fmu authors" license="MIT (see documentation/LICENSE.txt)" variableNamingConvention="structured" numberOfEventIndicators="1">
   <ModelExchange modelIdentifier="SphericalMotor" needsExecutionTool="false" completedIntegratorStepNotNeeded="true"
     canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"

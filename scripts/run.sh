@@ -17,7 +17,8 @@ cargo run --release --bin package 2>&1 | tee -a "$log"
 "$SMCSTUDY" capabilities
 t_package=$((SECONDS - t1))
 echo "== running the study"
-"$SMCSTUDY" study "$@" 2>&1 | tee -a "$log"
+# stderr straight to the terminal: the sweeps' progress line shows there (and nowhere else).
+"$SMCSTUDY" study "$@" | tee -a "$log"
 t2=$SECONDS
 "$SMCSTUDY" cross-check 2>&1 | tee -a "$log"
 t_cross=$((SECONDS - t2))
@@ -28,6 +29,7 @@ echo "  setup (Python venv, Debian packages, cross toolchains): $t_setup"
 echo "  packaging, all platforms: $t_package"
 sed -n 's/^== \([A-Za-z0-9_-]*\) library built in \([0-9.]*\) s$/    building the \1 library: \2/p' "$log"
 sed -n 's/^time: \(study\|sweep\) \([0-9.]*\) s$/  the \1: \2/p' "$log"
+sed -n 's/^-- \([0-9.]*\) s: \(.*\)$/    \2: \1/p' "$log"
 echo "  the FMI Cross-Check tree: $t_cross"
 echo "  total: $((SECONDS - t0))"
 echo "== what it wrote"

@@ -2,6 +2,7 @@
 //! H(q) q'' + B(q) v1 + C(q) v2 = tau, kinetic energy and forward kinematics. Shared by the
 //! plant and by the controllers' model-based (equivalent) term.
 
+use crate::fmt::Num;
 use crate::math::Portable;
 use nalgebra::{Matrix3, Vector3};
 
@@ -31,12 +32,13 @@ impl std::fmt::Display for Singular {
                 "the Euler angles are singular: |sin(beta)| = {:e} < {:e} at beta = {} rad",
                 self.beta.sin_p().abs(),
                 SINGULARITY_THRESHOLD,
-                self.beta
+                Num(self.beta)
             ),
             Some(b0) => write!(
                 f,
-                "the Euler angles are singular: beta crosses a multiple of pi (sin(beta) changes sign) between {b0} and {} rad",
-                self.beta
+                "the Euler angles are singular: beta crosses a multiple of pi (sin(beta) changes sign) between {} and {} rad",
+                Num(b0),
+                Num(self.beta)
             ),
         }
     }
@@ -304,6 +306,25 @@ pub fn rotation_sc(t: [(f64, f64); 3]) -> Matrix3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_singularity_message_writes_tiny_angles_short() {
+        let crossing = Singular {
+            beta: -1e-70,
+            from: Some(1e-80),
+        }
+        .to_string();
+        assert!(crossing.contains("1e-80 and -1e-70 rad"), "{crossing}");
+        let near = Singular {
+            beta: 3e-7,
+            from: None,
+        }
+        .to_string();
+        assert!(
+            near.contains("at beta = 3e-7 rad") && near.len() < 120,
+            "{near}"
+        );
+    }
     use nalgebra::Rotation3;
 
     const M: Inertia = Inertia {

@@ -45,3 +45,28 @@ fn a_denormal_in_a_message_is_short() {
     let msg = f.last_error();
     assert!(msg.contains("-5e-324") && msg.len() < 300, "{msg}");
 }
+
+/// Setting a tunable parameter after a step is not a new input: the next read still reports
+/// the sample the step took (a new sample from the held inputs would read the rate as 0).
+#[test]
+fn a_parameter_set_after_the_step_is_not_a_new_sample() {
+    let f = Fmu::new(s::INFO.guid);
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        assert_eq!(fmi2SetInteger(f.c, &(s::COUNTS as u32), 1, &0), OK);
+    }
+    assert_eq!(f.set(&[s::FILTER as u32], &[0.0]), OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    let q: Vec<u32> = s::Q.iter().map(|&v| v as u32).collect();
+    let dq_meas: Vec<u32> = s::DQ_MEAS.iter().map(|&v| v as u32).collect();
+    let h = 1e-3;
+    for k in 0..5 {
+        let t = k as f64 * h;
+        assert_eq!(f.set(&q, &[2.0 * t; 3]), OK);
+        assert_eq!(f.step(t, h), OK);
+    }
+    assert_eq!(f.set(&[s::NOISE_Q as u32], &[0.0]), OK);
+    let rate = f.get(&dq_meas);
+    assert!(rate.iter().all(|r| (r - 2.0).abs() < 1e-9), "{rate:?}");
+}

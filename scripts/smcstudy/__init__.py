@@ -14,7 +14,7 @@ import os
 import pathlib
 
 # The crate's version (Cargo.toml; fmu-tests/test_cli.py holds them equal).
-__version__ = "0.2.0"
+__version__ = "0.2.1"
 
 
 def _root():

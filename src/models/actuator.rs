@@ -100,7 +100,9 @@ impl Model for Actuator {
 
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {
         // Checked on every step, before anything moves: the first step of a run that
-        // would fill the line fails, not a step far into it.
+        // would fill the line fails, not a step far into it. It also bounds the line: a
+        // push keeps only the commands of the last delay / h + 2 steps, so held.len()
+        // stays at most MAX_HELD whatever the importer's steps.
         if self.line.delay / h > (MAX_HELD - 2) as f64 {
             return StepResult::Failed(format!(
                 "a delay of {} s over steps of {} s holds more than {} commands (delay / step must stay below {}): use a longer communication step or a shorter delay",

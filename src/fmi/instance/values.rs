@@ -16,6 +16,8 @@ pub(super) struct Access {
     ty: VarType,
     /// A deferred output (`Model::deferred`): computed only when read.
     deferred: bool,
+    /// An input: setting one tells the model (`Model::values_set`); a parameter does not.
+    input: bool,
     settable: u16,
     /// The phases in which any finite number may be set (settable, with no declared
     /// range and no model check): the common case, tested first.
@@ -49,6 +51,7 @@ pub(super) fn access_table(info: &ModelInfo, model: &dyn DynModel) -> Vec<Access
             Access {
                 ty: v.ty,
                 deferred: model.deferred().contains(&v.vr),
+                input: v.causality == Causality::Input,
                 settable,
                 free: if plain { settable } else { 0 },
             }
@@ -403,7 +406,9 @@ impl Instance {
         }
         if !vrs.is_empty() {
             self.dirty = true;
-            self.model.values_set();
+            if vrs.iter().any(|&vr| self.access[vr as usize].input) {
+                self.model.values_set();
+            }
         }
         Status::Ok
     }
@@ -482,13 +487,17 @@ impl Instance {
                 return s;
             }
         }
+        let mut input = false;
         for (i, vr) in vrs.enumerate() {
             let x = value(i).expect("checked above");
             self.vars.set(vr as usize, x);
+            input |= self.access.get(vr as usize).is_some_and(|a| a.input);
         }
         if any {
             self.dirty = true;
-            self.model.values_set();
+            if input {
+                self.model.values_set();
+            }
         }
         Status::Ok
     }

@@ -6,6 +6,7 @@
 use super::{disturbance, inertia, SphericalMotor};
 use crate::disturbance::Disturbance;
 use crate::dynamics::{self, Singular, SINGULARITY_THRESHOLD};
+use crate::fmt::Num;
 use crate::math::Portable;
 use crate::model::{EventUpdate, Restoring, Vars};
 use crate::tables::spherical_motor as v;
@@ -168,7 +169,7 @@ impl SphericalMotor {
         }
         // At the indicator's zero, as located by the solver (within a relative 1e-3).
         (s.abs() <= EVENT_THRESHOLD * (1.0 + 1e-3)).then(|| {
-            format!("the Euler angles are singular: beta reaches a multiple of pi (|sin(beta)| = {:e} at beta = {beta} rad, the event indicator's threshold {EVENT_THRESHOLD:e}): the motion cannot be continued in these coordinates", s.abs())
+            format!("the Euler angles are singular: beta reaches a multiple of pi (|sin(beta)| = {:e} at beta = {} rad, the event indicator's threshold {EVENT_THRESHOLD:e}): the motion cannot be continued in these coordinates", s.abs(), Num(beta))
         })
     }
 
