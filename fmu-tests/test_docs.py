@@ -128,4 +128,18 @@ def test_the_sweep_benchmark_still_runs():
     r = subprocess.run([sys.executable, "-m", "smcstudy", "bench-sweep", "--tiny"], cwd=ROOT, capture_output=True,
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
-    assert "runs per second" in r.stdout and "| container stepped in C over the whole run |" in r.stdout
+    assert "SMC, ideal loop: sweep run / two C-only loops = " in r.stdout
+    assert "SMC, drive loop: sweep run / two C-only loops = " in r.stdout
+    assert "| container stepped in C over the whole run |" in r.stdout
+
+
+def test_the_sweep_benchmark_block_measured_this_code():
+    """The sweep benchmark names the digest of the code whose cost it measured (the compiled
+    loop, the worker, the metrics, the runner, itself): a change to any of them makes the
+    block stale until `python -m smcstudy bench-sweep` is rerun."""
+    from smcstudy.bench import sweep_bench
+    m = sweep_bench.CODE_MARK.search(readme.block("sweep-bench") or "")
+    assert m, "the sweep-bench block names no code digest: rerun python -m smcstudy bench-sweep"
+    assert m.group(1) == sweep_bench.code_digest(), (
+        f"the sweep-bench block measured other code ({m.group(1)}, now {sweep_bench.code_digest()}): "
+        "rerun python -m smcstudy bench-sweep")

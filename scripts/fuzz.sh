@@ -20,17 +20,32 @@ if ! cargo fuzz --version >/dev/null 2>&1; then
   cargo install cargo-fuzz --version 0.13.2 --locked
 fi
 cargo +nightly fuzz build
-for t in "${targets[@]}"; do
-  corpus="$root/target/fuzz-corpus/$t"
+# One target per core at a time: each still gets SECONDS of a whole core.
+fuzz_one() {
+  local t="$1" corpus="$root/target/fuzz-corpus/$1" log="$root/target/fuzz-$1.log"
   mkdir -p "$corpus"
-  echo "== fuzz $t for $seconds s"
-  log="$root/target/fuzz-$t.log"
   if ! cargo +nightly fuzz run "$t" "$corpus" "seeds/$t" -- \
       -max_total_time="$seconds" -timeout=60 -rss_limit_mb=4096 -print_final_stats=1 >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz $t: FAILED (crash, leak or timeout; the input is under fuzz/artifacts/$t/)" >&2
-    exit 1
+    return 1
   fi
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   echo "fuzz $t: $runs executions in $seconds s, no crash, leak or timeout"
+}
+cores=$(nproc)
+pids=()
+failed=0
+for t in "${targets[@]}"; do
+  echo "== fuzz $t for $seconds s"
+  fuzz_one "$t" &
+  pids+=($!)
+  if [ ${#pids[@]} -ge "$cores" ]; then
+    wait "${pids[0]}" || failed=1
+    pids=("${pids[@]:1}")
+  fi
 done
+for p in "${pids[@]}"; do
+  wait "$p" || failed=1
+done
+exit $failed

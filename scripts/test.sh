@@ -4,6 +4,14 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+t_start=$SECONDS
+t_stage=$SECONDS
+# Each stage's time as it ends (the README quotes the whole).
+stage() {
+  echo "-- $((SECONDS - t_stage)) s"
+  t_stage=$SECONDS
+  echo "== $1"
+}
 source scripts/venv.sh
 source scripts/toolchains.sh test
 # The importer test uses the `fmi` crate, whose bindings are made by bindgen: libclang.
@@ -13,20 +21,22 @@ if ! ldconfig -p | grep -q 'libclang[-.0-9]*\.so'; then
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq libclang-dev
 fi
-echo "== packaging the FMUs"
+stage "packaging the FMUs"
 cargo run --release --bin package
-echo "== cargo test"
+stage "cargo test"
 rm -f target/hostile-summary.txt
 # Backstop time limits: the suites limit their own cases (the hostile runner per case and
 # per group, libFuzzer per input); a hang anywhere else still ends the run.
 timeout 1800 cargo test --release
-echo "== hostile-importer summary"
+stage "hostile-importer summary"
 cat target/hostile-summary.txt
-echo "== valgrind memcheck"
+stage "valgrind memcheck"
 ./scripts/leakcheck.sh
-echo "== ThreadSanitizer (the multi-threaded tests, nightly -Zsanitizer=thread)"
+stage "ThreadSanitizer (the multi-threaded tests, nightly -Zsanitizer=thread)"
 ./scripts/tsan.sh
-echo "== fuzzing the C API (cargo fuzz, 60 s per target)"
+stage "fuzzing the C API (cargo fuzz, 60 s per target)"
 ./scripts/fuzz.sh 60
-echo "== pytest fmu-tests"
-timeout 1800 "$PY" -m pytest fmu-tests -q
+stage "pytest fmu-tests"
+timeout 1800 "$PY" -m pytest fmu-tests -q -n auto --dist loadfile
+echo "-- $((SECONDS - t_stage)) s"
+echo "== the test command took $((SECONDS - t_start)) s"

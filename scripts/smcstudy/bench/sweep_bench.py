@@ -42,7 +42,7 @@ REPS = 5
 N, H = round(cosim.STOP / cosim.STEP), cosim.STEP
 # Per law and loop kind: enough runs that the set-up (first loads) is a small part of the
 # wall time, which includes it; no held-out plants (the fronts' runs only).
-R_ARGS = ["--budget", "10", "--rounds", "2", "--mc", "8", "--batch", "4", "--heldout", "0", "--no-report"]
+R_ARGS = ["--budget", "10", "--rounds", "2", "--mc", "24", "--batch", "4", "--heldout", "0", "--no-report"]
 TWO_ARGS = ["--budget", "12", "--rounds", "2", "--mc", "16", "--batch", "4", "--heldout", "0", "--no-report"]
 TINY_ARGS = ["--budget", "2", "--rounds", "1", "--mc", "2", "--batch", "2", "--heldout", "0", "--no-report"]
 # The code whose cost the block measures: the block names their digest, and

@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 
+from smcstudy.chatter import pool
 from smcstudy.core import cosim
 from smcstudy.engines import container_run
 from smcstudy.engines import engines
@@ -30,30 +31,36 @@ def _master_wall(controller):
 
 def run(gauss_seidel, say=print):
     """gauss_seidel: the study's runs {(controller, scenario): trace}. Returns one row per
-    engine and controller."""
-    rows = []
+    engine and controller; one process per controller (chatter/pool: the same numbers; the
+    wall times, which are not results, then share the machine)."""
+    tasks = [(c, {s: gauss_seidel[c, s]["q"] for s in cosim.SCENARIOS}) for c in cosim.CONTROLLERS]
+    rows = [r for law_rows in pool.starmap(law_rows, tasks) for r in law_rows]
     for c in cosim.CONTROLLERS:
-        osp.write_osp(c)
-        masters = {(s, clock): cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=clock)
-                   for s in cosim.SCENARIOS for clock in set(engines.CLOCK.values()) | {"uniform"}}
-        rows.append({"engine": "fmpy master (the study's, Gauss-Seidel)", "controller": c,
-                     "walls": _master_wall(c)})
-        for e, label in engines.SOURCES.items():
-            row = {"engine": label, "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0, "clock_effect": 0.0}
-            for s in cosim.SCENARIOS:
-                r = engines.run(e, c, s)
-                ref = masters[s, engines.CLOCK[e]]
-                row["vs_master_q"] = max(row["vs_master_q"], float(np.abs(r["q"] - ref["q"]).max()))
-                row["vs_master_tau"] = max(row["vs_master_tau"],
-                                           float(np.abs(r["tau_used"] - ref["tau_in"][:-1]).max()))
-                row["clock_effect"] = max(row["clock_effect"],
-                                          float(np.abs(ref["q"] - masters[s, "uniform"]["q"]).max()))
-                row[f"vs_gs_{s}"] = float(np.abs(r["q"] - gauss_seidel[c, s]["q"]).max())
-            row["walls"] = _timed(lambda: engines.run(e, c, "nominal", record=False)["wall"])
-            rows.append(row)
-        for r in rows:
-            r["wall"], r["wall_min"] = statistics.median(r["walls"]), min(r["walls"])
         say(f"  {c}: " + ", ".join(f"{r['engine']} {r['wall']:.3f} s" for r in rows if r["controller"] == c))
+    return rows
+
+
+def law_rows(c, gauss_seidel_q):
+    """run()'s rows of controller `c`; gauss_seidel_q: {scenario: q of the study's loop}."""
+    osp.write_osp(c)
+    masters = {(s, clock): cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=clock)
+               for s in cosim.SCENARIOS for clock in set(engines.CLOCK.values()) | {"uniform"}}
+    rows = [{"engine": "fmpy master (the study's, Gauss-Seidel)", "controller": c, "walls": _master_wall(c)}]
+    for e, label in engines.SOURCES.items():
+        row = {"engine": label, "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0, "clock_effect": 0.0}
+        for s in cosim.SCENARIOS:
+            r = engines.run(e, c, s)
+            ref = masters[s, engines.CLOCK[e]]
+            row["vs_master_q"] = max(row["vs_master_q"], float(np.abs(r["q"] - ref["q"]).max()))
+            row["vs_master_tau"] = max(row["vs_master_tau"],
+                                       float(np.abs(r["tau_used"] - ref["tau_in"][:-1]).max()))
+            row["clock_effect"] = max(row["clock_effect"],
+                                      float(np.abs(ref["q"] - masters[s, "uniform"]["q"]).max()))
+            row[f"vs_gs_{s}"] = float(np.abs(r["q"] - gauss_seidel_q[s]).max())
+        row["walls"] = _timed(lambda: engines.run(e, c, "nominal", record=False)["wall"])
+        rows.append(row)
+    for r in rows:
+        r["wall"], r["wall_min"] = statistics.median(r["walls"]), min(r["walls"])
     return rows
 
 
@@ -64,29 +71,35 @@ def drive_run(say=print):
     """The loop with the Actuator and the Sensor, every controller x scenario, from
     <controller>_drive_loop_osp/ and <controller>_drive_loop.ssp in every engine: one row
     per engine and controller, the largest differences to the master on the engine's
-    schedule and to the study's Gauss-Seidel loop with the same drive."""
-    rows = []
+    schedule and to the study's Gauss-Seidel loop with the same drive. One process per
+    controller."""
+    rows = [r for law_rows in pool.starmap(drive_rows, [(c,) for c in cosim.CONTROLLERS]) for r in law_rows]
     for c in cosim.CONTROLLERS:
-        orchestrations.write_ssp(c, drive=True)
-        osp.write_osp(c, drive=True)
-        # The master's loop on each engine's schedule and clock, and the Gauss-Seidel loop (from
-        # the drive's container, bit for bit the master's): once per scenario.
-        refs = {(s, clock): cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=clock,
-                                              parasitics=DRIVE)
-                for s in cosim.SCENARIOS for clock in sorted(set(engines.CLOCK.values()))}
-        gauss_seidel = {s: container_run.closed_loop(c, cosim.SCENARIOS[s], drive=True) for s in cosim.SCENARIOS}
-        for e in engines.SOURCES:
-            row = {"engine": engines.SOURCES[e], "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0}
-            for s in cosim.SCENARIOS:
-                r = engines.run(e, c, s, drive=True)
-                ref, gs = refs[s, engines.CLOCK[e]], gauss_seidel[s]
-                row["vs_master_q"] = max(row["vs_master_q"], float(np.abs(r["q"] - ref["q"]).max()))
-                row["vs_master_tau"] = max(row["vs_master_tau"],
-                                           float(np.abs(r["tau_used"] - ref["tau_in"][:-1]).max()))
-                row[f"vs_gs_{s}"] = float(np.abs(r["q"] - gs["q"]).max())
-            rows.append(row)
         say(f"  {c} with the drive: " + ", ".join(f"{r['engine']} {r['vs_master_q']:.1e} rad" for r in rows
                                                  if r["controller"] == c))
+    return rows
+
+
+def drive_rows(c):
+    orchestrations.write_ssp(c, drive=True)
+    osp.write_osp(c, drive=True)
+    # The master's loop on each engine's schedule and clock, and the Gauss-Seidel loop (from
+    # the drive's container, bit for bit the master's): once per scenario.
+    refs = {(s, clock): cosim.closed_loop(c, cosim.SCENARIOS[s], scheme="jacobi-exchanged", clock=clock,
+                                          parasitics=DRIVE)
+            for s in cosim.SCENARIOS for clock in sorted(set(engines.CLOCK.values()))}
+    gauss_seidel = {s: container_run.closed_loop(c, cosim.SCENARIOS[s], drive=True) for s in cosim.SCENARIOS}
+    rows = []
+    for e in engines.SOURCES:
+        row = {"engine": engines.SOURCES[e], "controller": c, "vs_master_q": 0.0, "vs_master_tau": 0.0}
+        for s in cosim.SCENARIOS:
+            r = engines.run(e, c, s, drive=True)
+            ref, gs = refs[s, engines.CLOCK[e]], gauss_seidel[s]
+            row["vs_master_q"] = max(row["vs_master_q"], float(np.abs(r["q"] - ref["q"]).max()))
+            row["vs_master_tau"] = max(row["vs_master_tau"],
+                                       float(np.abs(r["tau_used"] - ref["tau_in"][:-1]).max()))
+            row[f"vs_gs_{s}"] = float(np.abs(r["q"] - gs["q"]).max())
+        rows.append(row)
     return rows
 
 

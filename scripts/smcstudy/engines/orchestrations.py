@@ -6,6 +6,7 @@ Both wire the FMUs by their interface names: plant q[i], dq[i] -> controller q[i
 controller tau[i] -> plant tau[i]."""
 
 import copy
+import os
 import pathlib
 import shutil
 import tempfile
@@ -241,10 +242,15 @@ def build_container(controller, drive=False, step=STEP, actuator=None):
     path = container_path(controller, drive, step, actuator)
     path.parent.mkdir(parents=True, exist_ok=True)
     unzip = pathlib.Path(tempfile.mkdtemp())
+    # Written beside and moved into place: another process reading the container meanwhile
+    # (a sweep's client, a parallel test) sees the old file or the new one, never half of one.
+    tmp = path.with_name(f"{path.stem}.tmp{os.getpid()}.fmu")
     try:
-        create_container_fmu(config, unzip, path)
+        create_container_fmu(config, unzip, tmp)
+        os.replace(tmp, path)
     finally:
         shutil.rmtree(unzip, ignore_errors=True)
+        tmp.unlink(missing_ok=True)
     return path
 
 

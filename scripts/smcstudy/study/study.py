@@ -3,8 +3,9 @@ study), orchestrated from outside through the FMUs.
 
 Every controller FMU, and the ComputedTorque yardstick, runs against the plant FMU in
 three scenarios (nominal; +30%/-25% inertia with a 0.3 N.m disturbance, held as in the
-paper or band-limited to 2 Hz), 8 s at 1 ms, on the Gauss-Seidel fmpy master. It
-writes to results/: one CSV trace per run, metrics.csv and metrics.md, figures, and
+paper or band-limited to 2 Hz), 8 s at 1 ms, on the Gauss-Seidel loop (each law's
+container FMU stepped in compiled code: engines/container_run, bit for bit the fmpy
+master's). It writes to results/: one CSV trace per run, metrics.csv and metrics.md, figures, and
 summary.md; and to target/fmu/: an SSP file, a container FMU and an OSP folder per
 controller, whose runs (fmpy.ssp, fmpy, libcosim and Ecos) are checked against the master."""
 

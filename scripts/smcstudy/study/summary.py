@@ -68,7 +68,8 @@ def header():
             f"Ic = {unc['Ic']:g} ({100 * (unc['Ic'] / ic - 1):+.0f}%), a disturbance of std "
             f"{unc['disturbance_std']:g} N.m held {plant['disturbance_hold']:g} s: the project's reading of the paper's "
             f"\"band limited white noise with 30% amplitude\") and uncertain_smooth "
-            f"(the same inertias, a disturbance of the same std band-limited to {band:g} Hz); Gauss-Seidel fmpy master. "
+            f"(the same inertias, a disturbance of the same std band-limited to {band:g} Hz); the Gauss-Seidel loop, "
+            "in each law's container FMU stepped in compiled code (bit for bit the fmpy master's). "
             f"Chattering (torque content above {metrics.CHATTER_CUTOFF:g} Hz) is compared in "
             f"{' and '.join(cosim.CHATTER_SCENARIOS)}, where the torque the task needs is smooth.")
 

@@ -43,8 +43,11 @@ READS = {"full": ("plant.q", "applied", "plant.tau_dist", "controller.tau"),
 
 
 def outputs(names, kind="full"):
-    applied = "actuator.tau" if "actuator.tau[1]" in names else "controller.tau"
-    return [f"{applied if n == 'applied' else n}[{i}]" for n in READS[kind] for i in (1, 2, 3)]
+    drive = "actuator.tau[1]" in names
+    applied = "actuator.tau" if drive else "controller.tau"
+    # Without the drive the command is the applied torque: a "main" run reads it once.
+    kept = READS["probe"] if kind == "main" and not drive else READS[kind]
+    return [f"{applied if n == 'applied' else n}[{i}]" for n in kept for i in (1, 2, 3)]
 WARNING = 1  # fmi2OK = 0, fmi2Warning = 1; Discard, Error, Fatal end the run
 PLANT_PARAMETERS = ("Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth")
 PROBE_ANGLE = "plant.q0[2]"
@@ -188,8 +191,10 @@ _disturbances = Disturbances()
 
 
 def with_disturbance(trace, known):
-    """A "main" trace [q, applied, command] as a "full" one [q, applied, tau_dist, command]."""
-    return np.column_stack([trace[:, :6], known[:len(trace)], trace[:, 6:9]])
+    """A "main" trace [q, applied, command] (without the drive [q, applied]) as a "full" one
+    [q, applied, tau_dist, command]."""
+    command = trace[:, 6:9] if trace.shape[1] > 6 else trace[:, 3:6]
+    return np.column_stack([trace[:, :6], known[:len(trace)], command])
 
 
 def measure(the_loop, values, run, stop, step, target, facts=True):
