@@ -6,7 +6,7 @@ that the generator still runs).
 1. A sweep run against its floor, per law and loop kind (ideal; the drive, with the
    Actuator and Sensor): a small sweep on a LocalCluster of one worker, wall time from the
    first task submitted to the last row (loop, probe, metrics, Dask scheduling and
-   transfer), per run; against the two C-only loops each of those runs needs (its loop and
+   transfer; the worker has loaded the code and the containers before), per run; against the two C-only loops each of those runs needs (its loop and
    its probe, each the container stepped inside C over the whole run by one fmi2DoStep),
    timed here on the same runs. R = sweep run / two C-only loops.
 2. One closed loop at the defaults (8 s at 1 ms), one process: the container in C, the

@@ -225,6 +225,15 @@ def ship(client, laws, drive, step, actuator):
     client.upload_file(str(package_zip()))
     files = {law: orchestrations.build_container(law, drive, step, actuator).read_bytes() for law in laws}
     client.register_plugin(sweep_worker.LoopFMUs(files, native.build().read_bytes()))
+    # Each worker imports the worker's code and loads every law's container before the first
+    # task: a fixed cost of the sweep, not of its first runs.
+    client.run(warm, list(laws))
+
+
+def warm(laws, dask_worker=None):
+    from smcstudy.sweep import worker as sweep_worker
+    for law in laws:
+        sweep_worker.loop(law, dask_worker.plugins[sweep_worker.PLUGIN].dirs)
 
 
 def package_zip():
