@@ -8,7 +8,8 @@ that the generator still runs).
    first task submitted to the last row (loop, probe, metrics, Dask scheduling and
    transfer; the worker has loaded the code and the containers before), per run; against the two C-only loops each of those runs needs (its loop and
    its probe, each the container stepped inside C over the whole run by one fmi2DoStep),
-   timed here on the same runs. R = sweep run / two C-only loops.
+   timed here on the same runs. R = sweep run / two C-only loops; each measured twice,
+   alternately, the faster of each used.
 2. One closed loop at the defaults (8 s at 1 ms), one process: the container in C, the
    sweep's compiled per-step loop, the same loop through fmpy's ctypes wrappers, the
    study's fmpy master, and the metrics.
@@ -118,15 +119,20 @@ def floor_of_runs(law, drive, rows):
     return total
 
 
-def ratios(laws, sweep_args):
-    """{(law, drive): (runs, sweep ms per run, two C-only loops ms per run)}."""
+def ratios(laws, sweep_args, reps=2):
+    """{(law, drive): (runs, sweep ms per run, two C-only loops ms per run)}. The host's load
+    on the other vCPU moves either by tens of percent from minute to minute: each is
+    measured `reps` times, alternating with the other, and the faster of each is used."""
     out = {}
     for law in laws:
         for drive in (False, True):
             args = sweep_args + ["--laws", law] + (["--drive"] if drive else [])
-            rows, wall = sweep_once(args, 1)
-            floor = floor_of_runs(law, drive, rows)
-            out[(law, drive)] = (len(rows), 1e3 * wall / len(rows), 1e3 * floor / len(rows))
+            walls, floors = [], []
+            for _ in range(reps):
+                rows, wall = sweep_once(args, 1)
+                walls.append(wall)
+                floors.append(floor_of_runs(law, drive, rows))
+            out[(law, drive)] = (len(rows), 1e3 * min(walls) / len(rows), 1e3 * min(floors) / len(rows))
     return out
 
 
@@ -201,7 +207,7 @@ def parse(argv):
 def main(argv=()):
     args = parse(argv)
     laws, reps = (LAWS[:1], 1) if args.tiny else (LAWS, REPS)
-    r = ratios(laws, TINY_ARGS if args.tiny else R_ARGS)
+    r = ratios(laws, TINY_ARGS if args.tiny else R_ARGS, 1 if args.tiny else 2)
     loops = per_loop(laws, reps)
     two_args = (TINY_ARGS + ["--laws", "SMC"]) if args.tiny else TWO_ARGS
     two = {}
