@@ -7,11 +7,9 @@ use common::*;
 use smc_fmu::fmi::fmi2::*;
 use smc_fmu::tables::{actuator as a, sensor as s};
 
-/// Finding 1 as an engine sees it: a ramp q = 2t set before each fmi2DoStep, the rates read
-/// after it. With the filter off the estimate is the slope from the second step on.
-#[test]
-fn the_sensor_reads_the_ramps_slope_in_the_engines_order() {
-    // velocity = 1 (estimated) is the default; no filter, no quantization.
+/// A Sensor with neither quantization nor filter (its rate the raw backward difference),
+/// initialized, and the value references of q and dq_meas.
+fn raw_rate_sensor() -> (Fmu, Vec<u32>, Vec<u32>) {
     let f = Fmu::new(s::INFO.guid);
     unsafe {
         assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
@@ -20,8 +18,17 @@ fn the_sensor_reads_the_ramps_slope_in_the_engines_order() {
     }
     assert_eq!(f.set(&[s::FILTER as u32], &[0.0]), OK);
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
-    let q: Vec<u32> = s::Q.iter().map(|&v| v as u32).collect();
-    let dq_meas: Vec<u32> = s::DQ_MEAS.iter().map(|&v| v as u32).collect();
+    let q = s::Q.iter().map(|&v| v as u32).collect();
+    let dq_meas = s::DQ_MEAS.iter().map(|&v| v as u32).collect();
+    (f, q, dq_meas)
+}
+
+/// Finding 1 as an engine sees it: a ramp q = 2t set before each fmi2DoStep, the rates read
+/// after it. With the filter off the estimate is the slope from the second step on.
+#[test]
+fn the_sensor_reads_the_ramps_slope_in_the_engines_order() {
+    // velocity = 1 (estimated) is the default; no filter, no quantization.
+    let (f, q, dq_meas) = raw_rate_sensor();
     let h = 1e-3;
     for k in 0..50 {
         let t = k as f64 * h;
@@ -50,16 +57,7 @@ fn a_denormal_in_a_message_is_short() {
 /// the sample the step took (a new sample from the held inputs would read the rate as 0).
 #[test]
 fn a_parameter_set_after_the_step_is_not_a_new_sample() {
-    let f = Fmu::new(s::INFO.guid);
-    unsafe {
-        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
-        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
-        assert_eq!(fmi2SetInteger(f.c, &(s::COUNTS as u32), 1, &0), OK);
-    }
-    assert_eq!(f.set(&[s::FILTER as u32], &[0.0]), OK);
-    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
-    let q: Vec<u32> = s::Q.iter().map(|&v| v as u32).collect();
-    let dq_meas: Vec<u32> = s::DQ_MEAS.iter().map(|&v| v as u32).collect();
+    let (f, q, dq_meas) = raw_rate_sensor();
     let h = 1e-3;
     for k in 0..5 {
         let t = k as f64 * h;

@@ -49,6 +49,14 @@ def write(root, say=print):
     fmus = root / "fmus"
     if fmus.exists():
         shutil.rmtree(fmus)  # nothing of an older tree survives (reproducible bytes)
+    # Nor the results an importer gave for another version's FMUs: results/<fmi>/<kind>/
+    # <platform>/<tool>/<tool version>/smc-fmu/<version>/ (the validator counts them).
+    for old in root.glob("results/*/*/*/*/*/smc-fmu/*"):
+        if old.is_dir() and old.name != version():
+            shutil.rmtree(old)
+    for d in sorted(root.glob("results/**/"), key=lambda p: -len(p.parts)):  # and the folders left empty
+        if d.is_dir() and not any(d.iterdir()):
+            d.rmdir()
     for make in cases.CASES:
         write_case(root, make(), say)
     return root
