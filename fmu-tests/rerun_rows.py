@@ -7,7 +7,6 @@ NPY_DISABLE_CPU_FEATURES, glibc's GLIBC_TUNABLES hwcaps) and compare the bytes.
     python rerun_rows.py sweep RUN_ID...      python rerun_rows.py study CONTROLLER/SCENARIO..."""
 
 import csv
-import io
 import pathlib
 import sys
 import tempfile
@@ -23,16 +22,8 @@ SWEEP_ROWS = cosim.ROOT / "results" / "sweep" / "runs.csv"
 STUDY_ROWS = cosim.ROOT / "results" / "metrics.csv"
 
 
-def committed(path):
-    """(the file's lines, its rows as dicts)."""
-    lines = path.read_text().splitlines()
-    return lines, list(csv.DictReader(lines))
-
-
-def line_of(row, fields):
-    buf = io.StringIO(newline="")
-    csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore").writerow(row)
-    return buf.getvalue().rstrip("\r\n")
+committed = replay.read_csv  # (the file's lines, its rows as dicts)
+line_of = replay.line_of  # a row as the main job writes it
 
 
 def sweep_lines(run_ids, workdir):

@@ -1,6 +1,6 @@
 """The study's closed loops in the law's container FMU (fmpy's container runtime steps plant
 and controller Gauss-Seidel inside it), every step in compiled code (core/loop): the trace
-cosim.closed_loop's master gives, bit for bit (fmu-tests/test_container_run.py), for a
+cosim.closed_loop's master gives, bit for bit (fmu-tests/test_native.py), for a
 fraction of its cost. Runs that need per-step control from Python (the Jacobi schedules,
 the engines, the FMI 3.0 slaves) stay on the master."""
 

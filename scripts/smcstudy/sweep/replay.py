@@ -33,17 +33,23 @@ def run_of(row):
     return run
 
 
-def line_of(row):
-    """A row as runs.csv writes it (the csv module's quoting, no line end)."""
+def line_of(row, fields=None):
+    """A row as a CSV of `fields` (default: runs.csv's) writes it (the csv module's quoting,
+    no line end)."""
     buf = io.StringIO(newline="")
-    csv.DictWriter(buf, fieldnames=sweep.FIELDS, extrasaction="ignore").writerow(row)
+    csv.DictWriter(buf, fieldnames=fields or sweep.FIELDS, extrasaction="ignore").writerow(row)
     return buf.getvalue().rstrip("\r\n")
+
+
+def read_csv(path):
+    """(a committed CSV's lines, its rows as dicts)."""
+    lines = path.read_text().splitlines()
+    return lines, list(csv.DictReader(lines))
 
 
 def committed(folder):
     """(runs.csv's lines, its rows as dicts) of the sweep in `folder`."""
-    lines = (folder / "runs.csv").read_text().splitlines()
-    return lines, list(csv.DictReader(lines))
+    return read_csv(folder / "runs.csv")
 
 
 def containers(folder, laws, workdir):
