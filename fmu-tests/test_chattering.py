@@ -148,3 +148,18 @@ def test_the_floor_is_the_disturbance_through_the_whole_record_filter(band_limit
     windowed_rms, _ = metrics.chattering(-record[2000:], dt)
     assert floor_rms < 3e-5, floor_rms
     assert windowed_rms > 5 * floor_rms, (windowed_rms, floor_rms)
+
+
+@pytest.mark.parametrize("shape, dt", [((8001, 3), 1e-3), ((8001,), 1e-3), ((32001, 3), 2.5e-4), ((4001, 6), 2e-3),
+                                        ((40, 3), 1e-3)])
+def test_the_highpass_is_scipys_sosfiltfilt_bit_for_bit(shape, dt):
+    """metrics.highpass makes sosfiltfilt's calls itself (to make the initial state once per
+    design): the same bits as sosfiltfilt, on noise, a switching torque and a ramp."""
+    rng = np.random.default_rng(5)
+    t = np.arange(shape[0]) * dt
+    sos = signal.butter(metrics.CHATTER_ORDER, metrics.CHATTER_CUTOFF, btype="highpass", fs=1 / dt, output="sos")
+    switching = np.sign(np.sin(2 * np.pi * 37 * t)) * 0.3 + 0.1 * t
+    for x in (rng.normal(size=shape), np.broadcast_to(switching.reshape((-1,) + (1,) * (len(shape) - 1)), shape)):
+        assert np.array_equal(metrics.highpass(x, dt), signal.sosfiltfilt(sos, x, axis=0))
+    with pytest.raises(ValueError):  # shorter than the padding: sosfiltfilt's own error
+        metrics.highpass(np.ones((10, 3)), 1e-3)

@@ -177,3 +177,18 @@ def test_committed_dominances_keep_to_their_rule():
                 assert x["err_ci_low"] <= x["error_ratio"] <= x["err_ci_high"]
             seen += 1
     assert seen, "no dominance was tested in either sweep"
+
+
+def test_row_medians_are_np_median_of_each_rows_defined_values_bit_for_bit():
+    """The reports' medians over many resamples at once: each row's value is np.median of its
+    values that are not nan (odd and even counts, ties, nan-only rows, infinities, no rows)."""
+    rng = np.random.default_rng(9)
+    for width in (1, 2, 3, 8, 33, 128):
+        v = rng.lognormal(size=(300, width)) * rng.choice([1.0, 1e-9, 1e9], size=(300, 1))
+        v[rng.random(v.shape) < 0.2] = np.nan
+        v[::17] = np.nan
+        v[5, 0], v[6] = np.inf, np.round(v[6], 0)
+        got = sc.row_medians(v)
+        want = [np.median(r[~np.isnan(r)]) if (~np.isnan(r)).any() else np.nan for r in v]
+        assert np.array_equal(got, np.array(want), equal_nan=True), width
+    assert sc.row_medians(np.empty((0, 4))).shape == (0,)

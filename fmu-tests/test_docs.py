@@ -128,8 +128,8 @@ def test_the_sweep_benchmark_still_runs():
     r = subprocess.run([sys.executable, "-m", "smcstudy", "bench-sweep", "--tiny"], cwd=ROOT, capture_output=True,
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
-    assert "SMC, ideal loop: sweep run / two C-only loops = " in r.stdout
-    assert "SMC, drive loop: sweep run / two C-only loops = " in r.stdout
+    assert "SMC, ideal loop: sweep run / its C-only loops (its loop, and its probe if it tracked) = " in r.stdout
+    assert "SMC, drive loop: sweep run / its C-only loops (its loop, and its probe if it tracked) = " in r.stdout
     assert "| container stepped in C over the whole run |" in r.stdout
 
 

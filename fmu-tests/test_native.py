@@ -45,6 +45,16 @@ def test_the_exact_sum_is_the_correctly_rounded_sum():
     assert not bad, f"{len(bad)} sums differ from the rational sum, first {bad[0][:4]}"
 
 
+def test_the_exact_sum_spills_a_full_exponent_bin_exactly():
+    """Thousands of values of one exponent and sign pass a bin's 2^62 limit several times."""
+    rng = random.Random(41)
+    for sign in (1.0, -1.0):
+        xs = [sign * rng.uniform(0.5, 1.0) for _ in range(5000)] + [sign * 2.0 ** -1074] * 3
+        assert native.fsum(np.array(xs)) == exact(xs)
+    xs = [rng.uniform(0.5, 1.0) for _ in range(3000)] + [-rng.uniform(0.5, 1.0) for _ in range(3000)]
+    assert native.fsum(np.array(xs)) == exact(xs)
+
+
 def test_the_exact_sum_equals_math_fsum_bit_for_bit_and_its_specials():
     for xs in draws(7, 500):
         a, b = native.fsum(np.array(xs)), math.fsum(xs)
@@ -116,3 +126,18 @@ def test_the_drive_container_run_is_the_masters_four_fmu_loop_bit_for_bit(contro
     b = container_run.closed_loop(controller, pp, drive=True, actuator=actuator)
     for k in a:
         assert np.array_equal(a[k], b[k]), k
+
+
+def test_the_container_configuration_is_written_compact():
+    """fmpy's runtime reads resources/container.json one byte per read() at every
+    instantiation: the containers carry it without indentation, the same JSON value."""
+    import json
+    import zipfile
+    from smcstudy.engines import orchestrations
+    for drive in (False, True):
+        path = orchestrations.container_path("SMC", drive)
+        if not path.is_file():
+            orchestrations.build_container("SMC", drive)
+        raw = zipfile.ZipFile(path).read(orchestrations.CONFIGURATION)
+        config = json.loads(raw)
+        assert raw == json.dumps(config, separators=(",", ":")).encode() and config["components"]

@@ -233,6 +233,22 @@ def test_every_committed_sweep_reproduces_its_rows(folder, tmp_path):
     assert not bad, f"{folder}: {len(bad)} rows differ from a rerun, first {bad[0]}; regenerate results/"
 
 
+@pytest.mark.parametrize("folder", SWEEPS)
+def test_a_committed_run_is_probed_exactly_when_it_tracked(folder):
+    """The probe runs only where it can change what is scored: a run that tracked has a
+    condition from its probe, one that did not track or failed is "not probed" (never scored
+    either way), and no unprobed run is scored."""
+    from smcstudy.core import conditioning
+    from smcstudy.sweep import front
+    _, rows = rerun_rows.replay.committed(cosim.ROOT / "results" / folder)
+    probed = (conditioning.WELL, conditioning.ILL, conditioning.NEAR)
+    bad = [r["run_id"] for r in rows if (r["condition"] in probed) != (r["status"] == "ok")
+           or (r["condition"] == conditioning.UNPROBED) != (r["probe_spread"] == "nan")]
+    assert not bad, f"{folder}: {len(bad)} rows probed against the rule, first {bad[0]}"
+    typed = [sweep._typed(r) for r in rows]
+    assert not any(front.scored(r) for r in typed if r["condition"] == conditioning.UNPROBED)
+
+
 SMALL = ["--laws", "SMC", "--mc", "2", "--budget", "2", "--rounds", "1", "--batch", "1", "--no-report",
          "--heldout", "0"]
 

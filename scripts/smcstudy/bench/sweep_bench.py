@@ -6,10 +6,11 @@ that the generator still runs).
 1. A sweep run against its floor, per law and loop kind (ideal; the drive, with the
    Actuator and Sensor): a small sweep on a LocalCluster of one worker, wall time from the
    first task submitted to the last row (loop, probe, metrics, Dask scheduling and
-   transfer; the worker has loaded the code and the containers before), per run; against the two C-only loops each of those runs needs (its loop and
-   its probe, each the container stepped inside C over the whole run by one fmi2DoStep),
-   timed here on the same runs. R = sweep run / two C-only loops; each measured twice,
-   alternately, the faster of each used.
+   transfer; the worker has loaded the code and the containers before), per run; against the
+   C-only loops each of those runs needs (its loop, and its probe if it tracked the step;
+   each the container stepped inside C over the whole run by one fmi2DoStep), timed here on
+   the same runs. R = sweep run / its C-only loops; each measured twice, alternately, the
+   faster of each used.
 2. One closed loop at the defaults (8 s at 1 ms), one process: the container in C, the
    sweep's compiled per-step loop, the same loop through fmpy's ctypes wrappers, the
    study's fmpy master, and the metrics.
@@ -49,6 +50,7 @@ TINY_ARGS = ["--budget", "2", "--rounds", "1", "--mc", "2", "--batch", "2", "--h
 # The code whose cost the block measures: the block names their digest, and
 # fmu-tests/test_docs.py fails when it is not theirs (the block is then stale).
 CODE = ["smcstudy/native/native.c", "smcstudy/native/__init__.py", "smcstudy/core/loop.py", "smcstudy/sweep/worker.py",
+        "smcstudy/engines/orchestrations.py",
         "smcstudy/core/metrics.py", "smcstudy/core/conditioning.py", "smcstudy/sweep/runner.py",
         "smcstudy/bench/sweep_bench.py"]
 CODE_MARK = re.compile(r"<!-- measured code digest ([0-9a-f]{16}) -->")
@@ -108,19 +110,21 @@ def sweep_once(args, workers):
 
 
 def floor_of_runs(law, drive, rows):
-    """Seconds of the two C-only loops (the run's and its probe's) of every row, in this process."""
+    """Seconds of the C-only loops every row needs (the run's, and its probe's if it tracked:
+    sweep_worker.run_one probes only those), in this process."""
     loop = Loop(container_dir(law, drive))
     beta0 = float(loop.start[sweep_worker.PROBE_ANGLE])
     total = 0.0
     for row in rows:
         run = replay.run_of({k: str(v) for k, v in row.items()})
         total += c_only(loop, sweep_worker.start_values(run))
-        total += c_only(loop, sweep_worker.start_values(run, conditioning.probe_start(beta0)))
+        if row["status"] == "ok":
+            total += c_only(loop, sweep_worker.start_values(run, conditioning.probe_start(beta0)))
     return total
 
 
 def ratios(laws, sweep_args, reps=2):
-    """{(law, drive): (runs, sweep ms per run, two C-only loops ms per run)}. The host's load
+    """{(law, drive): (runs, runs probed, sweep ms per run, its C-only loops ms per run)}. The host's load
     on the other vCPU moves either by tens of percent from minute to minute: each is
     measured `reps` times, alternating with the other, and the faster of each is used."""
     out = {}
@@ -132,7 +136,8 @@ def ratios(laws, sweep_args, reps=2):
                 rows, wall = sweep_once(args, 1)
                 walls.append(wall)
                 floors.append(floor_of_runs(law, drive, rows))
-            out[(law, drive)] = (len(rows), 1e3 * min(walls) / len(rows), 1e3 * min(floors) / len(rows))
+            probed = sum(r["status"] == "ok" for r in rows)
+            out[(law, drive)] = (len(rows), probed, 1e3 * min(walls) / len(rows), 1e3 * min(floors) / len(rows))
     return out
 
 
@@ -179,13 +184,13 @@ def per_loop(laws, reps):
 def report(r, loops, two):
     lines = ["Measured by `python -m smcstudy bench-sweep` (scripts/smcstudy/bench/sweep_bench.py; one run, this "
              "machine).", "",
-             "| a sweep run on 1 worker | runs | sweep run [ms] | two C-only loops [ms] | R |", "|---|---|---|---|---|"]
-    for (law, drive), (n, run, floor) in r.items():
-        lines.append(f"| {law}, {'drive' if drive else 'ideal'} loop | {n} | {run:.1f} | {floor:.1f} | "
+             "| a sweep run on 1 worker | runs | of them probed | sweep run [ms] | its C-only loops [ms] | R |", "|---|---|---|---|---|---|"]
+    for (law, drive), (n, probed, run, floor) in r.items():
+        lines.append(f"| {law}, {'drive' if drive else 'ideal'} loop | {n} | {probed} | {run:.1f} | {floor:.1f} | "
                      f"{run / floor:.2f} |")
     lines.append("")
-    lines += [f"- {law}, {'drive' if drive else 'ideal'} loop: sweep run / two C-only loops = {run / floor:.2f}"
-              for (law, drive), (n, run, floor) in r.items()]
+    lines += [f"- {law}, {'drive' if drive else 'ideal'} loop: sweep run / its C-only loops (its loop, and its probe "
+              f"if it tracked) = {run / floor:.2f}" for (law, drive), (n, probed, run, floor) in r.items()]
     laws = list(next(iter(loops.values())))
     lines += ["", "| one closed loop at the defaults, 8 s at 1 ms, one process | "
               + " | ".join(f"{law} [ms]" for law in laws) + " |", "|---|" + "---|" * len(laws)]

@@ -20,6 +20,8 @@ PROBE_TOL = 0.05
 # then 100x below its value at beta = pi/2).
 SINGULAR_SIN = 0.1
 WELL, ILL, NEAR = "well-conditioned", "ill-conditioned", "near-singular"
+# A sweep run that did not track is never scored, whatever its probe would say: it is not probed.
+UNPROBED = "not probed"
 
 
 def probe_start(beta0):
@@ -47,6 +49,11 @@ def spread(a, b):
         if scale > 0:
             worst = max(worst, abs(x - y) / scale)
     return worst
+
+
+def unprobed():
+    """{condition, probe_spread} of a sweep run that did not track (not tracked, or failed)."""
+    return {"condition": UNPROBED, "probe_spread": math.nan}
 
 
 def condition(main, probe):

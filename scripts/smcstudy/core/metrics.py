@@ -50,14 +50,27 @@ def rise_time(t, y, y0, y1, lo=0.1, hi=0.9):
 def highpass(x, dt, cutoff=CHATTER_CUTOFF):
     """The part of x (samples along axis 0) above `cutoff` Hz: a Butterworth high-pass run
     forward and backward (zero phase, so a switching pattern keeps its shape), the ends
-    padded by odd reflection so a smooth signal's ends add no step."""
-    return signal.sosfiltfilt(_design(cutoff, dt), np.asarray(x, dtype=float), axis=0)
+    padded by odd reflection so a smooth signal's ends add no step. scipy's sosfiltfilt,
+    step for step (the same calls, so the same bits: fmu-tests/test_metrics.py), with the
+    filter's initial state made once per design rather than once per call."""
+    sos, zi, edge = _design(cutoff, dt)
+    x = np.asarray(x, dtype=float)
+    if x.shape[0] <= edge:  # too short to pad: sosfiltfilt's own error
+        return signal.sosfiltfilt(sos, x, axis=0)
+    ext = np.concatenate((2 * x[:1] - x[edge:0:-1], x, 2 * x[-1:] - x[-2:-(edge + 2):-1]), axis=0)
+    state = zi.reshape(zi.shape + (1,) * (x.ndim - 1))
+    y, _ = signal.sosfilt(sos, ext, axis=0, zi=state * ext[:1])
+    y, _ = signal.sosfilt(sos, y[::-1], axis=0, zi=state * y[-1:])
+    return y[::-1][edge:-edge]
 
 
 @functools.lru_cache(maxsize=16)
 def _design(cutoff, dt):
-    # Designed once per cutoff and step (a sweep filters thousands of runs at one step).
-    return signal.butter(CHATTER_ORDER, cutoff, btype="highpass", fs=1.0 / dt, output="sos")
+    """(sections, their steady initial state per unit input, sosfiltfilt's default pad
+    length): designed once per cutoff and step (a sweep filters thousands of runs at one step)."""
+    sos = signal.butter(CHATTER_ORDER, cutoff, btype="highpass", fs=1.0 / dt, output="sos")
+    ntaps = 2 * len(sos) + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
+    return sos, signal.sosfilt_zi(sos), 3 * ntaps
 
 
 def rms(x):

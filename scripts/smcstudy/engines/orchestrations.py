@@ -6,6 +6,7 @@ Both wire the FMUs by their interface names: plant q[i], dq[i] -> controller q[i
 controller tau[i] -> plant tau[i]."""
 
 import copy
+import json
 import os
 import pathlib
 import shutil
@@ -247,11 +248,28 @@ def build_container(controller, drive=False, step=STEP, actuator=None):
     tmp = path.with_name(f"{path.stem}.tmp{os.getpid()}.fmu")
     try:
         create_container_fmu(config, unzip, tmp)
+        compact_configuration(tmp)
         os.replace(tmp, path)
     finally:
         shutil.rmtree(unzip, ignore_errors=True)
         tmp.unlink(missing_ok=True)
     return path
+
+
+CONFIGURATION = "resources/container.json"
+
+
+def compact_configuration(path):
+    """Rewrites the container's configuration without indentation (the same JSON value).
+    fmpy's runtime reads it a byte per read() call at every fmi2Instantiate: indented, that
+    took 20 ms per instance, a third of a sweep run that fails and needs a new one."""
+    with zipfile.ZipFile(path) as z:
+        entries = [(info, z.read(info)) for info in z.infolist()]
+    with zipfile.ZipFile(path, "w") as z:
+        for info, data in entries:
+            if info.filename == CONFIGURATION:
+                data = json.dumps(json.loads(data), separators=(",", ":")).encode()
+            z.writestr(info, data)
 
 
 def run_container(controller, scenario="nominal", stop=STOP, step=STEP, drive=False):

@@ -66,8 +66,11 @@ class Table:
         ok = self.ok[:, idx].all(axis=1)
         if design:
             ok &= meets(self, law)
-        pts = [{"point": p, ERR: float(np.median(self.err[i, idx])), CHAT: float(np.median(self.chat[i, idx])),
-                "scored": 1.0} for i, p in enumerate(self.points) if ok[i]]
+        rows = np.nonzero(ok)[0]
+        # All points' medians in one call (each row's the same bits as its own np.median).
+        err, chat = (row_medians(a[np.ix_(rows, idx)]) for a in (self.err, self.chat))
+        pts = [{"point": self.points[i], ERR: float(e), CHAT: float(c), "scored": 1.0}
+               for i, e, c in zip(rows, err, chat)]
         return front(pts)
 
 
@@ -245,17 +248,46 @@ def _ratio(held, c, ba, bb, key):
     return a / b
 
 
+def row_medians(v):
+    """Per row of the 2-D array v, the median of its values that are not nan (nan if none):
+    np.median's result on them, bit for bit (the middle value, or the sum of the two middle
+    ones halved, as np.median takes their mean), for all rows in one sort."""
+    v = np.asarray(v, dtype=float)
+    s = np.sort(v, axis=1)  # nan sorts last
+    m = np.sum(~np.isnan(v), axis=1)
+    rows = np.arange(len(v))
+    hi = s[rows, np.minimum(m // 2, s.shape[1] - 1)] if s.shape[1] else np.full(len(v), np.nan)
+    lo = s[rows, np.maximum(m - 1, 0) // 2] if s.shape[1] else hi
+    out = np.where(m % 2 == 1, hi, (lo + hi) / 2)
+    return np.where(m > 0, out, np.nan)
+
+
+def clusters_of(clusters):
+    """The members (run indices) of each cluster, in np.unique's order."""
+    return [np.nonzero(clusters == i)[0] for i in np.unique(clusters)]
+
+
+def draw(members, rng):
+    """One cluster-bootstrap resample: the run indices of len(members) clusters drawn with
+    replacement."""
+    return np.concatenate([members[j] for j in rng.integers(0, len(members), len(members))])
+
+
+def picked(values, picks):
+    """Row k: values[picks[k]] (values 1-D), or values[k][picks[k]] (values one row per
+    pick); rows padded with nan to the longest pick."""
+    rows = np.atleast_2d(np.asarray(values, dtype=float))
+    padded = np.concatenate([rows, np.full((len(rows), 1), np.nan)], axis=1)
+    idx = np.full((len(picks), max((len(p) for p in picks), default=0)), rows.shape[1])
+    for k, p in enumerate(picks):
+        idx[k, :len(p)] = p
+    return padded[0][idx] if len(rows) == 1 else np.take_along_axis(padded, idx, axis=1)
+
+
 def _cluster_medians(values, clusters, rng, count):
     """Medians of `values` over `count` cluster-bootstrap resamples (nan values left out)."""
-    ids = np.unique(clusters)
-    members = [np.nonzero(clusters == i)[0] for i in ids]
-    out = np.empty(count)
-    for k in range(count):
-        pick = np.concatenate([members[j] for j in rng.integers(0, len(ids), len(ids))])
-        v = values[pick]
-        v = v[~np.isnan(v)]
-        out[k] = np.median(v) if len(v) else np.nan
-    return out
+    members = clusters_of(clusters)
+    return row_medians(picked(values, [draw(members, rng) for _ in range(count)]))
 
 
 def evaluate(held, comps, resamples):
@@ -269,14 +301,16 @@ def evaluate(held, comps, resamples):
         eratio = _ratio(held, c, c["bracket_a"], c["bracket_b"], "err")
         both = ~np.isnan(ratio)
         fixed = _cluster_medians(ratio, ha.cluster, rng, BOOTSTRAP)
-        sel = []
-        for r in resamples:
+        members = clusters_of(ha.cluster)
+        ratios, picks = [], []
+        for r in resamples:  # each defined resample's ratio, and its draw (in the same order as drawn)
             ba, bb = r[k]
             if not (_available(held, c["law_a"], ba) and _available(held, c["law_b"], bb)):
                 continue
-            rr = _ratio(held, c, ba, bb, "chat")
-            sel.append(_cluster_medians(rr, ha.cluster, rng, 1)[0])
-        sel = np.array([s for s in sel if not math.isnan(s)])
+            ratios.append(_ratio(held, c, ba, bb, "chat"))
+            picks.append(draw(members, rng))
+        sel = row_medians(picked(np.array(ratios), picks)) if ratios else np.array([])
+        sel = sel[~np.isnan(sel)]
         row = {**c, "held_error_a": float(np.nanmedian(virtual(ha, c["bracket_a"], "err"))),
                "held_error_b": float(np.nanmedian(virtual(hb, c["bracket_b"], "err"))),
                "runs": int(ratio.size), "scored_runs": int(both.sum()),

@@ -76,11 +76,13 @@ def resamples(sel, doms, design=False, resampled=None):
     return out
 
 
-def _medians(chat, err, members, pick):
-    both = np.concatenate([members[j] for j in pick])
-    c, e = chat[both], err[both]
-    keep = ~(np.isnan(c) | np.isnan(e))
-    return (float(np.median(c[keep])), float(np.median(e[keep]))) if keep.any() else (math.nan, math.nan)
+def _medians(chats, errs, picks):
+    """Per pick (row k: the runs of a resample of chats[k] and errs[k], or of the one row
+    given), the median chattering and error ratio over the runs where both are defined."""
+    c, e = sc.picked(chats, picks), sc.picked(errs, picks)
+    gone = np.isnan(c) | np.isnan(e)
+    c[gone], e[gone] = np.nan, np.nan
+    return list(zip(sc.row_medians(c).tolist(), sc.row_medians(e).tolist()))
 
 
 def _interval(values):
@@ -95,16 +97,17 @@ def evaluate(held, doms, res):
     out = []
     for k, d in enumerate(doms):
         ha = held[d["law_a"]]
-        ids = np.unique(ha.cluster)
-        members = [np.nonzero(ha.cluster == i)[0] for i in ids]
+        members = sc.clusters_of(ha.cluster)
         chat = sc._ratio(held, d, d["bracket_a"], d["bracket_b"], "chat")
         err = sc._ratio(held, d, d["bracket_a"], d["bracket_b"], "err")
-        fixed = [_medians(chat, err, members, rng.integers(0, len(ids), len(ids))) for _ in range(sc.BOOTSTRAP)]
-        sel = []
-        for ba, bb in (r[k] for r in res):
+        fixed = _medians(chat, err, [sc.draw(members, rng) for _ in range(sc.BOOTSTRAP)])
+        chats, errs, picks = [], [], []
+        for ba, bb in (r[k] for r in res):  # the defined resamples, each with its draw, in order
             if sc._available(held, d["law_a"], ba) and sc._available(held, d["law_b"], bb):
-                sel.append(_medians(sc._ratio(held, d, ba, bb, "chat"), sc._ratio(held, d, ba, bb, "err"), members,
-                                    rng.integers(0, len(ids), len(ids))))
+                chats.append(sc._ratio(held, d, ba, bb, "chat"))
+                errs.append(sc._ratio(held, d, ba, bb, "err"))
+                picks.append(sc.draw(members, rng))
+        sel = _medians(np.array(chats), np.array(errs), picks) if picks else []
         ok = ~(np.isnan(chat) | np.isnan(err))
         row = {**d, "runs": int(chat.size), "scored_runs": int(ok.sum()),
                "held_error_a": float(np.nanmedian(sc.virtual(ha, d["bracket_a"], "err"))),

@@ -289,8 +289,8 @@ def dominance_lines(doms, gains):
 
 def conditioning_lines(rows):
     """Per law: runs by outcome and condition."""
-    out = ["| law | runs | tracked and well-conditioned (scored) | not tracked | failed | ill-conditioned | "
-           "near-singular | largest probe spread of a scored run |", "|---|---|---|---|---|---|---|---|"]
+    out = ["| law | runs | tracked and well-conditioned (scored) | not tracked | failed | tracked, ill-conditioned | "
+           "tracked, near-singular | largest probe spread of a scored run |", "|---|---|---|---|---|---|---|---|"]
     for law in COLORS:
         mine = [r for r in rows if r["law"] == law]
         if not mine:
@@ -301,6 +301,8 @@ def conditioning_lines(rows):
                    f"{sum(r['condition'] == 'ill-conditioned' for r in mine)} | "
                    f"{sum(r['condition'] == 'near-singular' for r in mine)} | "
                    f"{max((r['probe_spread'] for r in sc), default=0):.2g} |")
+    out += ["", "- A run that did not track (not tracked, or failed) is not scored whatever its probe would say, "
+            "so it is not probed: the conditioning columns count the runs that tracked."]
     return out
 
 
@@ -481,8 +483,8 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
     drive = (f" with the drive ({at}, docs/spec.md section 6, between "
              "controller and plant; chattering and error of the applied torque)") if result.get("drive") else ""
     where = folder(result.get("out"))
-    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {result.get('step', cosim.STEP) * 1e3:g} ms){drive}, each with its conditioning "
-           f"probe, for the fronts: each gain point on the same {result['mc']} selection plants (Ia, Ic uniform within "
+    out = [f"{len(rows)} closed loops ({cosim.STOP:g} s at {result.get('step', cosim.STEP) * 1e3:g} ms){drive}, each that tracked with its "
+           f"conditioning probe, for the fronts: each gain point on the same {result['mc']} selection plants (Ia, Ic uniform within "
            f"+-{100 * sweep_grid.SPREAD:g}% of nominal, a disturbance of std uniform in [0, {sweep_grid.DIST_MAX:g}] N.m "
            f"band-limited to {cosim.BAND_LIMITED['disturbance_bandwidth']:g} Hz, a seed each); {len(ho)} on "
            f"{result['heldout_plants']} held-out plants (another seed, {sweep_grid.HELDOUT_SEEDS} disturbance seeds "

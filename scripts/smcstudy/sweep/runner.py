@@ -1,6 +1,6 @@
 """The gain sweep on Dask: every law's attenuation gains in rounds that refine its front
 (grid.py, front.py), each point against the same Monte-Carlo plants, one closed
-loop and its conditioning probe per run in the law's container FMU (worker.py); then
+loop per run and, if it tracked, its conditioning probe in the law's container FMU (worker.py); then
 the comparisons at equal error, evaluated on held-out plants (compare.py; where two
 fronts share no error level, the dominance of one over the other: dominance.py), robustness
 runs under the held disturbance, and the report (report.py).
@@ -213,8 +213,14 @@ def client_for(args):
     logging.getLogger("distributed.batched").setLevel(logging.WARNING)
     if args.scheduler:
         return Client(args.scheduler), None
-    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None)
+    import dask
+    # Dask's nanny gives its workers MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
+    # adaptive mmap threshold: every array of a run's trace and metrics (0.2 MB and more) is
+    # then mapped and unmapped afresh, 6 ms of a 40 ms run (measured). The workers hold a
+    # run's arrays only while it runs: they keep glibc's defaults.
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
     return Client(cluster), cluster
 
 
@@ -455,7 +461,7 @@ def run(args, say=print):
     plant = cosim.start_values("SphericalMotor")
     mc_plants = sweep_grid.plants(args.mc, args.seed, plant)
     say(f"  sweep {cfg['id']}: {len(done)} runs done before; per law {args.budget} gain points x "
-        f"{args.mc} plants over {args.rounds} rounds, each run with its conditioning probe")
+        f"{args.mc} plants over {args.rounds} rounds, each run that tracks with its conditioning probe")
     runner = Runner(args, done, say)
     try:
         rows, rounds = refine(runner, args, mc_plants, defaults(), say)

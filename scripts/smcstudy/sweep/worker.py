@@ -48,7 +48,6 @@ def outputs(names, kind="full"):
     # Without the drive the command is the applied torque: a "main" run reads it once.
     kept = READS["probe"] if kind == "main" and not drive else READS[kind]
     return [f"{applied if n == 'applied' else n}[{i}]" for n in kept for i in (1, 2, 3)]
-WARNING = 1  # fmi2OK = 0, fmi2Warning = 1; Discard, Error, Fatal end the run
 PLANT_PARAMETERS = ("Ia", "Ic", "disturbance_std", "disturbance_seed", "disturbance_kind", "disturbance_bandwidth")
 PROBE_ANGLE = "plant.q0[2]"
 
@@ -221,7 +220,7 @@ def measure(the_loop, values, run, stop, step, target, facts=True):
 
 
 def run_one(run, stop, step, target, dirs=None):
-    """The task: one run of the sweep and its probe -> its row (the run's fields, status,
+    """The task: one run of the sweep and, if it tracked, its probe -> its row (the run's fields, status,
     metrics, conditioning; the wall time and the worker in `seconds` and `worker`, which
     the tables leave out)."""
     t0 = time.perf_counter()
@@ -229,11 +228,14 @@ def run_one(run, stop, step, target, dirs=None):
     the_loop = loop(run["law"], dirs)  # no FMUs here is not a result: the task fails
     beta0 = float(the_loop.start[PROBE_ANGLE])
     main = measure(the_loop, start_values(run), run, stop, step, target)
-    probe = measure(the_loop, start_values(run, conditioning.probe_start(beta0)), run, stop, step, target, False)
     row["status"] = main[0]
     row.update(main[1])
     row.update(main[2])
-    row.update(conditioning.condition(main, probe))
+    if main[0] == "ok":  # only a run that tracked can be scored: only it needs its probe
+        probe = measure(the_loop, start_values(run, conditioning.probe_start(beta0)), run, stop, step, target, False)
+        row.update(conditioning.condition(main, probe))
+    else:
+        row.update(conditioning.unprobed())
     row["seconds"] = time.perf_counter() - t0
     row["worker"] = get_worker().address if dirs is None else "local"
     return row
