@@ -1,7 +1,7 @@
 """Committed rows of a sweep rerun through the worker's code outside Dask: each row's run
 (its gains, plant and disturbance) run again in the sweep's container and written as
 runs.csv writes it. The loop and the metrics may change how they compute, never what a
-row says: fmu-tests/test_sweep.py compares the lines of every sweep with the committed ones."""
+row says: fmu-tests/test_sweep_replay.py compares the lines of every sweep with the committed ones."""
 
 import csv
 import io
