@@ -9,7 +9,7 @@ import subprocess
 import sys
 
 import rerun_rows
-from test_sweep import sample_ids
+from test_sweep_replay import sample_ids
 
 NARROWED = {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR",
             "GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F"}
