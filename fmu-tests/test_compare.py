@@ -22,7 +22,8 @@ def rows_of(law, points):
             f = 0.9 + 0.2 * m / (PLANTS - 1)
             out.append({"law": law, "point": i, "mc": m, "plant": m, "default": i == 0, "K": k, "Ka": k,
                         "status": "ok", "condition": "well-conditioned", "rms_error_late": e * f,
-                        "chattering_rms": c / f, "max_tau_dist": 0.5, "max_dtau_dist": 5.0, "floor_rms": 1e-6})
+                        "chattering_rms": c / f, "max_tau_dist": 0.5, "max_dtau_dist": 5.0, "floor_rms": 1e-6,
+                        "Ia": 0.01, "Ic": 0.008})
     return out
 
 
@@ -49,12 +50,17 @@ def test_points_are_interpolated_along_the_front_at_equal_error():
 
 
 def test_the_design_condition_is_each_laws_own():
-    """A switching gain against max |tau_dist| (0.5 N.m); super-twisting's k2 against
-    max |d tau_dist / dt| (5 N.m/s), whatever its k1."""
+    """A switching gain against max |tau_dist| (0.5 N.m); super-twisting against Levant's
+    condition on max |d tau_dist / dt| (C = 5 N.m/s): k2 > C, and k1^2 >= 4 C J (k2 + C) /
+    (k2 - C) with J the plant's largest inertia at the target (at most Ia + Ic here)."""
     smc = sc.Table(rows_of("SMC", [(0.4, 1e-3, 1.0), (0.6, 2e-3, 0.5)]))
     assert list(sc.meets(smc, "SMC")) == [False, True]
-    st = [dict(r, k1=0.1, k2=r["K"] * 10) for r in rows_of("SuperTwistingSMC", [(0.4, 1e-3, 1.0), (0.6, 2e-3, 0.5)])]
-    assert list(sc.meets(sc.Table(st), "SuperTwistingSMC")) == [False, True]
+    J = float(sc.largest_inertia(np.array([0.01]), np.array([0.008]))[0])
+    assert 0.008 <= J <= 0.018
+    need = (4 * 5.0 * J * (6.0 + 5.0) / (6.0 - 5.0)) ** 0.5  # k1 at k2 = 6
+    for k1, want in ((0.99 * need, [False, False]), (1.01 * need, [False, True])):
+        st = [dict(r, k1=k1, k2=r["K"] * 10) for r in rows_of("SuperTwistingSMC", [(0.4, 1e-3, 1.0), (0.6, 2e-3, 0.5)])]
+        assert list(sc.meets(sc.Table(st), "SuperTwistingSMC")) == want, k1
 
 
 def test_max_rate_is_the_largest_difference_quotient():
@@ -75,12 +81,12 @@ def test_held_out_evaluation_gives_both_intervals():
     sel = tables()
     comps, _, _ = sc.plan(sel, ["SMC", "FuzzySMC"])
     res = sc.selection_resamples(sel, ["SMC", "FuzzySMC"], comps)
-    out = sc.evaluate(sel, comps, res)
+    out = sc.decide({"all": {"rows": sc.evaluate(sel, comps, res), "dominance": []}})["all"]["rows"]
     for c in out:
         assert c["ci_low"] <= c["median_ratio"] <= c["ci_high"]
         assert c["defined"] > 0.5 and c["sel_ci_low"] <= c["sel_ci_high"]
     middle = out[len(out) // 2]
-    assert middle["defined"] >= sc.DEFINED
+    assert middle["defined"] >= sc.DEFINED and middle["matched"]
     assert middle["resolved"] and middle["less_chattering"] == "FuzzySMC"  # about 5x less everywhere
 
 
@@ -138,6 +144,7 @@ def test_held_out_dominance_needs_both_ratios_below_one():
         apart = sc.apart(fronts, laws)
         doms = sd.plan(sel, fronts, apart)
         out = sd.evaluate(sel, doms, sd.resamples(sel, doms))
+        sc.decide({"all": {"rows": [], "dominance": out}})
         assert len(out) == 1 and out[0]["law_a"] == "FuzzySMC"
         d = out[0]
         assert d["err_ci_low"] <= d["error_ratio"] <= d["err_ci_high"] and np.isclose(d["error_ratio"], 0.5)
@@ -158,25 +165,31 @@ def test_a_dominance_whose_fronts_meet_in_a_resample_is_undefined_there():
 
 
 def test_committed_dominances_keep_to_their_rule():
-    """Every sweep's dominance.csv: resolved exactly where all four intervals lie below 1, the
-    dominance is defined in 95% of the selection resamples and neither point is at the floor;
-    each median inside its fixed-choice interval."""
+    """Every sweep's dominance.csv: resolved exactly where its Holm p clears 0.05 and its
+    defined share clears 95%, each by two Monte-Carlo errors, and neither point is at the
+    floor; its p the largest of its four one-sided p-values, each above 1 / (B + 1); each
+    median inside its fixed-choice interval."""
+    from smcstudy.sweep import verdict as sv
+    from smcstudy.study import study
     seen = 0
     files = sorted((cosim.ROOT / "results").glob("sweep*/dominance.csv"))
-    assert len(files) == 8, files  # the ideal loop's sweep and study.DRIVE_CASES' seven
+    assert len(files) == 1 + len(study.DRIVE_CASES), files
     for path in files:
         with open(path, newline="") as f:
             rows = list(csv.DictReader(f))
         for r in rows:
-            x = {k: float(v) for k, v in r.items() if k.endswith(("_low", "_high", "ratio")) or k == "defined"}
-            rule = (all(x[k] < 1 for k in ("ci_high", "sel_ci_high", "err_ci_high", "err_sel_ci_high"))
-                    and x["defined"] >= sc.DEFINED and r["floor_a"] == r["floor_b"] == "False")
-            assert r["resolved"] == str(rule), r
+            x = {k: float(v) for k, v in r.items() if k.endswith(("_low", "_high", "ratio", "_se")) or k in ("defined", "p", "p_holm")}
+            floor = r["floor_a"] == "True" or r["floor_b"] == "True"
+            rule = (not floor and x["p_holm"] + sv.MARGIN * x["p_holm_se"] < sv.ALPHA
+                    and x["defined"] - sv.MARGIN * x["defined_se"] >= sc.DEFINED)
+            assert (r["verdict"] == "resolved") == rule and r["resolved"] == str(rule), r
+            if not floor:
+                assert x["p_holm"] >= x["p"] >= 1 / (sc.BOOTSTRAP + 1)
             if not np.isnan(x["ci_low"]):
                 assert x["ci_low"] <= x["median_ratio"] <= x["ci_high"]
                 assert x["err_ci_low"] <= x["error_ratio"] <= x["err_ci_high"]
             seen += 1
-    assert seen, "no dominance was tested in either sweep"
+    assert seen, "no dominance was tested in any sweep"
 
 
 def test_row_medians_are_np_median_of_each_rows_defined_values_bit_for_bit():
@@ -192,3 +205,69 @@ def test_row_medians_are_np_median_of_each_rows_defined_values_bit_for_bit():
         want = [np.median(r[~np.isnan(r)]) if (~np.isnan(r)).any() else np.nan for r in v]
         assert np.array_equal(got, np.array(want), equal_nan=True), width
     assert sc.row_medians(np.empty((0, 4))).shape == (0,)
+
+
+def test_a_failed_run_counts_against_its_law_and_a_point_keeps_its_front_place_up_to_one_in_twenty():
+    """A run that did not track is its law's worst value (inf): the medians shift, a ratio
+    against it favours the other law, two failures tie; a point that tracks on 95% of its
+    plants stays a front candidate, one below does not."""
+    from smcstudy.sweep import front as sf
+    n = 40
+    rows = [{**{k: 1.0 for k in sf.SUMMARIZED}, **r, "mc": m, "plant": m, "rms_error_late": 1e-3 * (1 + m / n)}
+            for m, r in enumerate(rows_of("SMC", [(1.0, 1e-3, 1.0)]) * (n // PLANTS))]
+    for r in rows[:2]:
+        r["status"] = "not tracked"
+    p = sf.points(rows)[0]
+    assert p["tracked"] == 0.95 and sf.front([p]) == [p]
+    errs = sorted([r["rms_error_late"] for r in rows[2:]] + [np.inf, np.inf])
+    assert p["rms_error_late"] == np.median(errs) > np.median([r["rms_error_late"] for r in rows[2:]])
+    rows[2]["status"] = "failed: at t = 1.0: the plant's step failed"
+    assert sf.front(sf.points(rows)) == []
+    assert sc.Table(rows).summary("SMC") == []
+    a = sc.Table(rows_of("SMC", [(1.0, 1e-3, 1.0)]))
+    b_rows = rows_of("FuzzySMC", [(1.0, 1e-3, 1.0)])
+    b_rows[0]["status"] = b_rows[1]["status"] = "not tracked"
+    held = {"SMC": a, "FuzzySMC": sc.Table(b_rows)}
+    held["SMC"].err[0, 1] = held["SMC"].chat[0, 1] = np.inf  # SMC failed on plant 1 too
+    r = sc._ratio(held, {"law_a": "SMC", "law_b": "FuzzySMC"}, (0, 0, 0.0), (0, 0, 0.0), "chat")
+    assert r[0] == 0.0 and r[1] == 1.0 and np.all(r[2:] == 1.0)
+
+
+def test_held_out_points_are_matched_again_at_equal_error():
+    """On the held-out plants the chosen points' errors are 25% apart; both are moved along
+    their held-out fronts to the geometric mean of the two, which their medians then meet."""
+    a = sc.Table(rows_of("SMC", [(1.0, 1e-3, 1.0), (2.0, 4e-3, 0.25)]))
+    b = sc.Table(rows_of("FuzzySMC", [(1.0, 0.8e-3, 0.6), (2.0, 1.25e-3, 0.5), (3.0, 5e-3, 0.125)]))
+    held = {"SMC": a, "FuzzySMC": b}
+    c = {"law_a": "SMC", "law_b": "FuzzySMC"}
+    m = sc.matched(held, c, (0, 0, 0.0), (1, 1, 0.0), np.arange(PLANTS))
+    assert m is not None
+    ea = np.median(sc.virtual(a, m[0], "err"))
+    eb = np.median(sc.virtual(b, m[1], "err"))
+    assert abs(ea / eb - 1) < 1e-9 and np.isclose(ea, np.sqrt(np.median(a.err[0]) * np.median(b.err[1])))
+    assert m[0][:2] == (0, 1) and m[0][2] > 0 and m[1][:2] == (0, 1) and 0 < m[1][2] < 1  # both moved
+    single = {"SMC": sc.Table(rows_of("SMC", [(1.0, 1e-3, 1.0)])), "FuzzySMC": sc.Table(rows_of("FuzzySMC", [(1.0, 2e-3, 1.0)]))}
+    assert sc.matched(single, c, (0, 0, 0.0), (0, 0, 0.0), np.arange(PLANTS)) is None  # no held-out point reaches
+
+
+def test_committed_ratios_are_at_equal_error_on_the_held_out_plants_and_failures_count():
+    """Every committed comparison with a ratio: its matched held-out median errors within
+    MATCH; every verdict follows from its Holm p, defined share and their Monte-Carlo errors."""
+    from smcstudy.sweep import verdict as sv
+    for path in sorted((cosim.ROOT / "results").glob("sweep*/comparison.csv")):
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                x = {k: float(r[k]) for k in ("held_error_a", "held_error_b", "p_holm", "p_holm_se", "defined",
+                                             "defined_se", "median_ratio")}
+                if r["matched"] == "True":
+                    assert max(x["held_error_a"], x["held_error_b"]) / min(x["held_error_a"], x["held_error_b"]) \
+                        <= sc.MATCH + 1e-9, (path, r)
+                else:
+                    assert r["verdict"] == "not resolved"
+                if r["verdict"] == "resolved":
+                    assert x["p_holm"] + sv.MARGIN * x["p_holm_se"] < sv.ALPHA
+                    assert x["defined"] - sv.MARGIN * x["defined_se"] >= sc.DEFINED
+                    assert r["floor_a"] == r["floor_b"] == "False"
+                if r["verdict"] == "undecided":
+                    assert (abs(x["p_holm"] - sv.ALPHA) <= sv.MARGIN * x["p_holm_se"]
+                            or abs(x["defined"] - sc.DEFINED) <= sv.MARGIN * x["defined_se"]), r

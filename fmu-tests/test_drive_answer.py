@@ -85,3 +85,34 @@ def test_readmes_answer_table_is_the_committed_sweeps():
     drives = [study.sweep.parse(study.drive_sweep_options(args, h, a)) for h, a in study.DRIVE_CASES]
     block = readme.block("answer").splitlines()
     assert block[:-1] == answer.block(study.answer_cases(args, drives))
+
+
+def test_the_readme_lines_give_one_resolved_verdict_a_line_and_count_the_rest(tmp_path):
+    """answer.rows on a sweep folder with known verdicts: a pair resolved at two levels makes
+    one line (the narrower lead, turned to the law ahead over the other), a dominance says
+    'less error and less chattering' (never 'at equal error'), the rest is counted."""
+    from smcstudy.study import answer
+    d = tmp_path / "s"
+    d.mkdir()
+    head = ["set", "law_a", "law_b", "median_ratio", "sel_ci_low", "sel_ci_high", "verdict", "less_chattering"]
+    rows = [["all", "A", "B", "4.0", "2.0", "8.0", "resolved", "B"],  # B ahead: 0.25 (0.125-0.5)
+            ["all", "A", "B", "2.0", "1.6", "2.5", "resolved", "B"],  # the narrower lead: 0.5 (0.4-0.625)
+            ["all", "A", "C", "0.5", "0.3", "1.2", "undecided", ""],
+            ["all", "B", "C", "1.0", "0.5", "2.0", "not resolved", ""],
+            ["design", "A", "C", "0.1", "0.05", "0.2", "resolved", "A"]]  # another set: not on the front page
+    for name, extra in (("comparison.csv", rows), ("dominance.csv", [["all", "D", "A", "0.1", "0.05", "0.2", "resolved", ""]])):
+        with open(d / name, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(head)
+            w.writerows(extra)
+    lines = answer.rows("loop", "s9", d)
+    assert lines == ["| [loop][s9] | B chatters less than A at equal error | 0.5 (0.4-0.62) |",
+                     "|  | D has less error and less chattering than A | 0.1 (0.05-0.2) |",
+                     "|  | the other 2: 1 undecided, 1 not resolved | |"]
+    empty = tmp_path / "e"
+    empty.mkdir()
+    assert answer.rows("loop", "s9", empty) == ["| [loop][s9] | no test: no law has a front (a point tracking on 95% "
+                                                "of the plants) | |"]
+    fronts = sweep(tmp_path / "f", fronts=["A", "B"])
+    assert answer.rows("loop", "s9", fronts) == ["| [loop][s9] | no test: no equal-error pair or dominance among A, B | |"]
+    assert answer.rows("loop", "s9", sweep(tmp_path / "one", fronts=["A"])) == ["| [loop][s9] | no test: only A has a front | |"]

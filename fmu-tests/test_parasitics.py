@@ -224,7 +224,7 @@ def test_the_yardstick_takes_the_same_drive():
 @pytest.mark.parametrize("step,actuator", [(5e-4, {}), (2e-3, {}), (1e-3, {"mu": 0.01}), (1e-3, {"delay": 1e-3}),
                                            (2e-3, {"mu": 0.005, "delay": 2e-3})])
 def test_a_drive_container_at_another_step_or_actuator_is_the_masters_loop_there(step, actuator):
-    """The drive sweeps at h = 0.5 and 2 ms, at mu = 10 ms and with a delay (study.DRIVE_CASES)
+    """Drive containers at h = 0.5 and 2 ms, at mu = 10 ms and with a delay (as `smcstudy sweep --drive` runs them)
     run containers whose components step once per communication step, with the Actuator's mu
     and delay set through the container: the master's loop there bit for bit (a container
     stepping its components at 1 ms inside a 2 ms step would not be)."""

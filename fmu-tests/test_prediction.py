@@ -88,3 +88,46 @@ def test_the_committed_parasitic_table_is_what_the_loops_give():
     table = [ln for ln in parasitic.report(parasitic.rows(quick=True)) if ln.startswith("| ") and not ln.startswith("| case")]
     assert len(table) == 2 * (len(cosim.CONTROLLERS) + 1)  # every law and the yardstick
     assert all(row in text for row in table), [row for row in table if row not in text]
+
+
+def test_the_exact_relay_cycles_are_fixed_points_of_the_relay_loop_and_the_others_are_not():
+    """Each listed cycle, started from its state, is reproduced by iterating the loop with the
+    relay itself (x <- A x - K B sign(S x)) for 10 periods; a half-period not listed is not a
+    cycle of that loop (its antiperiodic start breaks the relay's sign)."""
+    import numpy as np
+    from smcstudy.chatter import tsypkin
+    J, lam, h, K, mu = 0.01, 5.0, 1e-3, 1.0, 2e-3
+    for delay in (0, 1):
+        found = tsypkin.cycles(J, lam, h, K, mu, 2, delay, n_max=60)
+        A, B, S, _ = tsypkin.system(J, lam, h, mu, 2, delay)
+        listed = {c.half_period for c in found}
+        assert listed, delay
+        for N in range(1, 61):
+            power = np.linalg.matrix_power(A, N)
+            forced = sum(np.linalg.matrix_power(A, N - 1 - j) @ B for j in range(N))
+            x0 = np.linalg.solve(np.eye(len(B)) + power, K * forced)
+            x, ok = x0.copy(), True
+            for k in range(20 * N):
+                want = 1.0 if (k // N) % 2 == 0 else -1.0
+                ok &= bool(np.sign(S @ x) == want)
+                x = A @ x - K * B * np.sign(S @ x)
+            assert ok == (N in listed), (delay, N)
+            if ok:
+                assert np.allclose(x, x0, atol=1e-9)
+
+
+def test_the_symmetric_tolerance_is_the_same_either_way():
+    assert prediction.within(1.099, 1.0, 0.1) and prediction.within(1.0, 1.099, 0.1)
+    assert not prediction.within(1.12, 1.0, 0.1) and not prediction.within(1.0, 1.12, 0.1)
+    assert not prediction.within(1.0, math.nan, 0.1)
+
+
+def test_a_cycle_that_is_two_tones_is_not_one_tone():
+    import numpy as np
+    from smcstudy.chatter import harmonic
+    t = np.arange(3000) * 1e-3
+    one = np.sin(2 * np.pi * 50 * t)
+    two = np.where(t < 1.5, np.sin(2 * np.pi * 50 * t), 0.8 * np.sin(2 * np.pi * 55.6 * t))
+    f, a, tone = harmonic.steady(t, one)
+    assert tone and abs(f - 50) < 0.05 and abs(a - 1) < 0.01
+    assert not harmonic.steady(t, two)[2]

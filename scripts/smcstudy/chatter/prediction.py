@@ -1,8 +1,11 @@
-"""The describing-function prediction of each law's chattering against the closed loop with
-a second-order actuator (docs/chattering.md): per law, actuator time constant and axis, the
-predicted and the measured frequency and first-harmonic amplitude of S and of the applied
-torque; for SaturationSMC also the largest boundary layer with a cycle, against a scan in
-phi. Writes results/prediction.md and returns its lines.
+"""The prediction of each law's chattering against the closed loop with a second-order
+actuator (docs/chattering.md): per law at its default gains, actuator time constant and
+axis, the describing function's cycle and the exact sampled-relay cycles (tsypkin.py, every
+coexisting one listed) against the measured frequency and first-harmonic amplitudes of S and
+of the applied torque (harmonic.steady: the same in every sub-window, or flagged as not one
+tone); for SaturationSMC also the largest boundary layer with a cycle, against a scan in
+phi. Tolerances are symmetric (|log(measured / predicted)|). Writes results/prediction.md
+and returns its lines.
 
     python -m smcstudy prediction [--quick]"""
 
@@ -10,7 +13,7 @@ import math
 
 import numpy as np
 
-from smcstudy.chatter import describing, harmonic, pool
+from smcstudy.chatter import describing, harmonic, pool, tsypkin
 from smcstudy.core import cosim
 from smcstudy.core.cli import Parser
 from smcstudy.core.metrics import resolved
@@ -21,7 +24,8 @@ H = cosim.STEP
 CASES = [(2, 0), (5, 0), (10, 0), (20, 0), (5, 1)]
 STOP, FROM = 5.0, 2.0  # run length and the start of the measured window [s]
 FREQ_TOL, AMP_TOL = 0.10, 0.20
-LAWS = {"SMC": {}, "SaturationSMC": {"phi[1]": 0.02, "phi[2]": 0.02, "phi[3]": 0.02}, "SuperTwistingSMC": {}}
+LAWS = {"SMC": {}, "SaturationSMC": {}, "SuperTwistingSMC": {}}  # every law at its default gains
+NO_CYCLE = 0.1  # a boundary-layer loop has no cycle where S's amplitude is below this times phi
 PHI_SCAN = (0.5, 0.7, 0.85, 1.0, 1.2, 1.5, 2.0)  # times the predicted largest phi
 SCAN_CASES = [(5, 0), (20, 0)]
 
@@ -66,6 +70,7 @@ def predicted(law, loop, params):
 
 
 def measured(law, params, mu_steps, delay_steps, stop=STOP):
+    """Per axis (frequency, S amplitude, torque amplitude, one tone) over [FROM, stop]."""
     actuator = {"order": 2, "mu": mu_steps * H, "delay": delay_steps * H}
     r = cosim.closed_loop(law, cosim.SCENARIOS["nominal"], params, stop=stop,
                           parasitics={"Actuator": actuator, "Sensor": cosim.IDEAL_PARASITICS["Sensor"]})
@@ -73,10 +78,28 @@ def measured(law, params, mu_steps, delay_steps, stop=STOP):
     t = r["time"][keep]
     out = []
     for i in range(3):
-        f, a = harmonic.dominant(t, r["S"][keep, i])
-        _, at = harmonic.dominant(t, r["tau_in"][keep, i])
-        out.append((f, a, at))
+        f, a, one = harmonic.steady(t, r["S"][keep, i])
+        _, at, _ = harmonic.steady(t, r["tau_in"][keep, i])
+        out.append((f, a, at, one))
     return out
+
+
+def exact(law, loop, params):
+    """The exact sampled-relay cycles of SMC's loop ([]: none); None for the other laws, which
+    are not a relay: a boundary layer's cycle crosses its linear zone each half period, and
+    super-twisting switches an integral."""
+    if law != "SMC":
+        return None
+    v = {**cosim.start_values(law), **params}
+    return tsypkin.cycles(loop.J, loop.lam, loop.h, v["K[1]"], loop.mu, loop.order, round(loop.delay / loop.h))
+
+
+def cycle_measured(law, params, a):
+    """Whether the run has a cycle: always for the relay and super-twisting, for a boundary
+    layer where S's amplitude reaches NO_CYCLE x phi."""
+    if law != "SaturationSMC":
+        return True
+    return a >= NO_CYCLE * {**cosim.start_values(law), **params}["phi[1]"]
 
 
 def rows(quick=False):
@@ -84,12 +107,15 @@ def rows(quick=False):
     tasks = [(law, params, mu_steps, delay_steps) for law, params in LAWS.items() for mu_steps, delay_steps in cases]
     out = []
     for (law, params, mu_steps, delay_steps), meas in zip(tasks, pool.starmap(measured, tasks)):
-        for axis, (loop, (f, a, at)) in enumerate(zip(loops(mu_steps, delay_steps), meas), 1):
+        for axis, (loop, (f, a, at, one)) in enumerate(zip(loops(mu_steps, delay_steps), meas), 1):
             p = predicted(law, loop, params)
+            cyc = exact(law, loop, params)
+            near = tsypkin.nearest(cyc or [], f)
             out.append({"law": law, "mu": mu_steps * H, "delay": delay_steps * H, "axis": axis,
                         "f_pred": p.frequency if p else math.nan, "f_meas": f,
                         "a_pred": p.amplitude_S if p else math.nan, "a_meas": a,
-                        "tau_pred": p.amplitude_torque if p else math.nan, "tau_meas": at})
+                        "tau_pred": p.amplitude_torque if p else math.nan, "tau_meas": at,
+                        "one_tone": one, "cycle": cycle_measured(law, params, a), "exact": cyc, "near": near})
     return out
 
 
@@ -103,7 +129,7 @@ def phi_scan(quick=False):
     meas = pool.starmap(measured, [("SaturationSMC", {f"phi[{i}]": phi for i in (1, 2, 3)}, *c) for c, phi in tasks])
     out = []
     for c in cases:
-        cycles = {phi: [a > phi / 10 for _, a, _ in m] for (cc, phi), m in zip(tasks, meas) if cc == c}
+        cycles = {phi: [a > phi / 10 for _, a, _, _ in m] for (cc, phi), m in zip(tasks, meas) if cc == c}
         for axis in range(3):
             with_cycle = [phi for phi, cyc in cycles.items() if cyc[axis]]
             without = [phi for phi, cyc in cycles.items() if not cyc[axis]]
@@ -123,30 +149,77 @@ def bracketed(pred, with_cycle, without):
 
 
 def within(meas, pred, tol):
-    return math.isfinite(pred) and abs(meas / pred - 1.0) <= tol
+    """|log(meas / pred)| <= log(1 + tol): the same tolerance whichever is larger."""
+    return math.isfinite(pred) and pred > 0 and meas > 0 and abs(math.log(meas / pred)) <= math.log1p(tol)
 
 
 def g(x, digits=3):
     return "-" if not math.isfinite(x) else f"{x:.{digits}g}"
 
 
+def agrees(r, f, a):
+    """A prediction (f, a; nan: no cycle) against the row's measurement: both tolerances where
+    a cycle is predicted and measured, or neither has one."""
+    if not math.isfinite(f):
+        return not r["cycle"]
+    return r["cycle"] and within(r["f_meas"], f, FREQ_TOL) and within(r["a_meas"], a, AMP_TOL)
+
+
+def verdicts(r):
+    """(describing function, exact) agreement of a row: 'yes', 'no', '-' (no exact method),
+    or 'not one tone' where the measured cycle is not one tone."""
+    if r["cycle"] and not r["one_tone"]:
+        return "not one tone", "not one tone"
+    df = "yes" if agrees(r, r["f_pred"], r["a_pred"]) else "**no**"
+    if r["exact"] is None:
+        return df, "-"
+    near = r["near"]
+    ex = agrees(r, near.frequency if near else math.nan, near.amplitude_S if near else math.nan)
+    return df, "yes" if ex else "**no**"
+
+
+def exact_cell(r):
+    if r["exact"] is None:
+        return "-"
+    return ", ".join(f"{c.frequency:.3g}" for c in r["exact"] if c.amplitude_S >= 1e-3) or "none"
+
+
+def near_cell(r, key):
+    return "-" if r["near"] is None else g(getattr(r["near"], key))
+
+
+def score_lines(table):
+    one = [r for r in table if not (r["cycle"] and not r["one_tone"])]
+    df = sum(verdicts(r)[0] == "yes" for r in one)
+    with_exact = [r for r in one if r["exact"] is not None]
+    ex = sum(verdicts(r)[1] == "yes" for r in with_exact)
+    return [f"Within both tolerances: the describing function {df} of {len(one)} one-tone rows, the exact "
+            f"sampled-relay cycles {ex} of {len(with_exact)} (SMC's, the relay); "
+            f"{len(table) - len(one)} of {len(table)} rows are not one tone (their sub-windows disagree by more "
+            f"than {harmonic.TONE_F:.0%} in frequency or {harmonic.TONE_A:.0%} in amplitude) and are not scored."]
+
+
 def report(table, scan):
-    lines = ["Describing-function prediction against the closed loop: the nominal plant's step, "
-             f"controller defaults, a second-order actuator 1/(mu s + 1)^2 (and a delay where given), "
-             f"an ideal sensor, h = {H * 1e3:g} ms; measured over [{FROM:g}, {STOP:g}] s as the dominant "
-             "frequency of S and the first-harmonic amplitudes of S and of the applied torque there "
-             "(docs/chattering.md). Tolerances: frequency "
-             f"{FREQ_TOL:.0%}, amplitude {AMP_TOL:.0%}.", "",
-             "| law | mu [ms] | delay [ms] | axis | f predicted [Hz] | f measured [Hz] | S amplitude predicted | "
-             "measured | torque amplitude predicted [N.m] | measured | within |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["Prediction against the closed loop: the nominal plant's step, every law at its default gains, a "
+             f"second-order actuator 1/(mu s + 1)^2 (and a delay where given), an ideal sensor, h = {H * 1e3:g} ms. "
+             "Predicted by the describing function (DF) and by the exact symmetric cycles of the sampled relay "
+             "(Tsypkin's method on the co-simulated loop: every cycle that exists is listed, above 1e-3 rad/s; "
+             "the one nearest the measured frequency is compared; SMC only, the one relay among the laws). "
+             "Measured over "
+             f"[{FROM:g}, {STOP:g}] s in three equal sub-windows: the medians of their dominant frequency of S and "
+             "first-harmonic amplitudes of S and of the applied torque, and whether they agree (one tone). "
+             f"Tolerances, symmetric (|log(measured / predicted)|): frequency {FREQ_TOL:.0%}, amplitude "
+             f"{AMP_TOL:.0%}; a boundary layer with S's amplitude below {NO_CYCLE:g} phi has no cycle.", "",
+             "| law | mu [ms] | delay [ms] | axis | f DF [Hz] | exact cycles [Hz] | f measured [Hz] | S amplitude DF | "
+             "exact | measured | torque amplitude DF [N.m] | exact | measured | DF within | exact within |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table:
-        ok = within(r["f_meas"], r["f_pred"], FREQ_TOL) and within(r["a_meas"], r["a_pred"], AMP_TOL)
+        df, ex = verdicts(r)
         lines.append(f"| {r['law']} | {r['mu'] * 1e3:g} | {r['delay'] * 1e3:g} | {r['axis']} | {g(r['f_pred'])} | "
-                     f"{g(r['f_meas'])} | {g(r['a_pred'])} | {g(r['a_meas'])} | {g(r['tau_pred'])} | "
-                     f"{g(r['tau_meas'])} | {'yes' if ok else '**no**'} |")
-    n_ok = sum(within(r["f_meas"], r["f_pred"], FREQ_TOL) and within(r["a_meas"], r["a_pred"], AMP_TOL) for r in table)
-    lines += ["", f"Within both tolerances: {n_ok} of {len(table)} rows.", "",
+                     f"{exact_cell(r)} | {g(r['f_meas']) if r['cycle'] else 'no cycle'} | {g(r['a_pred'])} | {near_cell(r, 'amplitude_S')} | "
+                     f"{g(r['a_meas'])} | {g(r['tau_pred'])} | {near_cell(r, 'amplitude_torque')} | "
+                     f"{g(r['tau_meas'])} | {df} | {ex} |")
+    lines += [""] + score_lines(table) + ["",
               "SaturationSMC: the largest boundary layer phi at which the describing function predicts a "
               "limit cycle (K |W(j w_pi)|), against a scan of phi at " +
               ", ".join(f"{m:g}" for m in PHI_SCAN) + " times the smallest axis's prediction (a cycle: "

@@ -4,8 +4,9 @@ dominance.csv where fronts share no error level; the 'all' set), not written by 
 
 A law is ahead of another in a sweep when every tested row of the pair says so: at equal
 error the smaller median chattering ratio, by dominance both median ratios (error and
-chattering) below 1. 'Resolved' is the sweep's own verdict (its intervals and
-definedness, docs/sweep.md)."""
+chattering) below 1. A row without a test (a point at the floor, or a pair not at equal error
+on the held-out plants) sides with no law. 'Resolved' is the sweep's own verdict (its Holm p
+and definedness with their Monte-Carlo errors, docs/sweep.md)."""
 
 import csv
 
@@ -18,7 +19,14 @@ def _rows(folder, name):
     if not path.exists():
         return []
     with open(path, newline="") as f:
-        return [r for r in csv.DictReader(f) if r["set"] == "all"]
+        return [r for r in csv.DictReader(f) if r["set"] == "all" and tested(r)]
+
+
+def tested(row):
+    """A row with a test: not at the floor and at equal error on the held-out plants (a row
+    without a p has no ratio to side with; rows of files without the column all count)."""
+    p = row.get("p")
+    return p is None or (p not in ("", "nan") and float(p) == float(p))
 
 
 def _side(row, dominance):
@@ -51,7 +59,7 @@ def verdicts(folder):
 
 
 def fronted(folder):
-    """The laws with a front in the sweep (a gain point scored on every selection plant)."""
+    """The laws with a front in the sweep (a gain point tracked on 95% of the selection plants)."""
     path = folder / "points.csv"
     if not path.exists():
         return []
@@ -84,7 +92,7 @@ def _led(lead):
 def _case(setting, folder):
     v, front = verdicts(folder), fronted(folder)
     if not front:
-        return f"{setting}: no law has a front (no gain point scored on every plant)"
+        return f"{setting}: no law has a front (no gain point tracked on 95% of the plants)"
     if not v:
         return f"{setting}: only {', '.join(front)} {'has a front' if len(front) == 1 else 'have fronts'}, nothing to compare"
     return f"{setting}: {_led(leaders(v))}"

@@ -314,15 +314,19 @@ def orchestration_rows(c, stop):
     return out
 
 
-# The sweep with the drive: fewer plants and rounds than the ideal loop's, for the main
-# job's time (every law's round-0 grid is whole at 24 points; docs/chattering.md), at the
-# parasitic table's four communication steps h with the Actuator's defaults, and at 1 ms
-# with mu = 5 and 10 ms (between the default 2 ms and the slow actuator) and with one sample
-# of computation delay: (h [s], the Actuator's parameters set away from their defaults). A
-# sweep's cost goes as 1 / h: the 0.25 ms one is half the main job's sweep time.
-DRIVE_SWEEP = ["--mc", "16", "--budget", "24", "--rounds", "2", "--heldout", "16"]
-DRIVE_CASES = ((1e-3, {}), (2.5e-4, {}), (5e-4, {}), (2e-3, {}), (1e-3, {"mu": 0.005}), (1e-3, {"mu": 0.01}),
-               (1e-3, {"delay": 1e-3}))
+# The sweeps with the drive: as many selection and held-out plants as the ideal loop's (32, and
+# 64 x 2 disturbance seeds), drawn from their own seed (the ideal sweep's + DRIVE_SEED_OFFSET:
+# independent plants, the same for every drive sweep so that h and mu are compared on common
+# plants), fewer gain points and rounds (every law's round-0 grid is whole at 24 points;
+# docs/chattering.md). h and mu are swept apart, each from the default (h = 1 ms, mu = 2 ms):
+# h = 2 ms, and mu = 5 ms. (h [s], the Actuator's parameters set away from their defaults.) A
+# sweep's cost goes as 1 / h (runs/s on 2 cores at h = 0.25, 0.5, 1, 2 ms: 7.8, 15, 27, 49 in
+# the smaller sweeps of 0.3.x): h = 0.5 and 0.25 ms are left out by design, to keep the main
+# job within 20 minutes; so are mu = 10 ms and the computation delay (`smcstudy sweep --drive
+# --mu 0.01`, `--delay 0.001` run them).
+DRIVE_SEED_OFFSET = 10
+DRIVE_SWEEP = ["--mc", "32", "--budget", "24", "--rounds", "2", "--heldout", "64"]
+DRIVE_CASES = ((1e-3, {}), (2e-3, {}), (1e-3, {"mu": 0.005}))
 
 
 def drive_folder(step, actuator):
@@ -357,7 +361,8 @@ def drive_sweep_options(args, step, actuator):
     where += ["--workers", str(args.workers)] if args.workers else []
     where += [x for k, v in actuator.items() for x in (f"--{k}", repr(v))]
     name = drive_folder(step, actuator)
-    return ["--fresh", "--drive", *DRIVE_SWEEP, "--step", repr(step), *where, "--out", str(RESULTS / name),
+    seed = ["--seed", str((args.seed + DRIVE_SEED_OFFSET) % 2**32)]
+    return ["--fresh", "--drive", *DRIVE_SWEEP, *seed, "--step", repr(step), *where, "--out", str(RESULTS / name),
             "--work", str(sweep.WORK.parent / name.replace("sweep-", "work-"))]
 
 
@@ -374,8 +379,9 @@ def chatter_summary(predicted, parasitic_lines):
     """The summary's lines of the two chattering steps: the prediction's score and the
     parasitic table's orders (their full tables: results/prediction.md, parasitic.md)."""
     within = next(line for line in predicted if line.startswith("Within"))
-    return ([f"- The describing-function prediction of the chattering cycle against the loop with a second-order "
-             f"actuator (`prediction.md`, method in docs/chattering.md): {within[0].lower()}{within[1:]}",
+    return ([f"- The chattering cycle predicted (describing function, and the exact cycles of the sampled relay) "
+             f"against the loop with a second-order actuator (`prediction.md`, method in docs/chattering.md): "
+             f"{within[0].lower()}{within[1:]}",
              "- Every law at its default gains with the drive's parasitic dynamics (`parasitic.md`):", ""]
             + parasitic.ranking_lines(parasitic_lines)
             + ["", "At equal error the drive's loop is compared by smaller gain sweeps (next), at "
@@ -412,7 +418,8 @@ def main(argv):
     engine_rows = engine_study.run(runs, say)
     engine_lines = engine_study.lines(engine_rows) + [""] + engine_study.drive_lines(engine_study.drive_run(say))
     engine_lines += engine_study.delay_lines(engine_study.delay_equivalent(say=say))
-    stages.start("chattering predicted by the describing function against the loop (results/prediction.md)")
+    stages.start("chattering predicted (describing function, exact sampled-relay cycles) against the loop "
+                 "(results/prediction.md)")
     predicted = prediction.write(say)
     stages.start("every law with the Actuator and Sensor FMUs, against the ideal loop (results/parasitic.md)")
     chatter_lines = chatter_summary(predicted, parasitic.write(say))
@@ -420,8 +427,8 @@ def main(argv):
     t_sweep = time.perf_counter()
     sweep_lines = sweep_report.write(sweep.run(args, say), args.out, say)
     for (h, actuator), a in zip(DRIVE_CASES, drive_args):
-        stages.start(f"the same with the drive (Actuator and Sensor) in the loop at {drive_setting(h, actuator)}, smaller "
-            "(docs/chattering.md)")
+        stages.start(f"the same with the drive (Actuator and Sensor) in the loop at {drive_setting(h, actuator)}, fewer "
+                     "gain points (docs/chattering.md)")
         chatter_lines += [""] + drive_comparisons(sweep_report.write(sweep.run(a, say), a.out, say), h, actuator)
     chatter_lines += [""] + drive_answer.lines([(drive_setting(h, actuator), a.out) for (h, actuator), a
                                                 in zip(DRIVE_CASES, drive_args)], args.out)

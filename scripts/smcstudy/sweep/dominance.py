@@ -9,13 +9,16 @@ the choice fixed (a cluster bootstrap of the held-out plants, one resample for b
 and intervals with the selection (each selection resample re-derives both fronts; the
 dominance is defined where they still share no error level and the same law's front still
 dominates, and the pick is made again). Resolved needs all four intervals below 1, the
-dominance defined in sweep_compare.DEFINED of the resamples, and neither point at the floor."""
+dominance defined in sweep_compare.DEFINED of the resamples, and neither point at the floor;
+its p is the largest of the four one-sided bootstrap p-values (verdict.py), in the report's
+Holm family."""
 
 import math
 
 import numpy as np
 
 from smcstudy.sweep import compare as sc
+from smcstudy.sweep import verdict as sv
 from smcstudy.sweep.front import CHAT, ERR
 
 SEED = sc.SEED + 2
@@ -85,11 +88,6 @@ def _medians(chats, errs, picks):
     return list(zip(sc.row_medians(c).tolist(), sc.row_medians(e).tolist()))
 
 
-def _interval(values):
-    v = np.array([x for x in values if not math.isnan(x)])
-    return (float(np.percentile(v, 2.5)), float(np.percentile(v, 97.5))) if len(v) else (math.nan, math.nan)
-
-
 def evaluate(held, doms, res):
     """Each dominance on the held-out plants: the medians of both ratios, both intervals of
     each, the share of resamples it is defined in, and the runs each law wins on both counts."""
@@ -116,13 +114,19 @@ def evaluate(held, doms, res):
                "error_ratio": float(np.median(err[ok])) if ok.any() else math.nan,
                "wins_a": int(np.sum((chat[ok] < 1) & (err[ok] < 1))), "wins_b": int(np.sum((chat[ok] > 1) & (err[ok] > 1))),
                "defined": len(sel) / len(res) if res else math.nan}
+        row["defined_se"] = sv.share_se(row["defined"], len(res)) if res else math.nan
+        ps = []
         for name, j, pairs in (("ci", 0, fixed), ("sel_ci", 0, sel), ("err_ci", 1, fixed), ("err_sel_ci", 1, sel)):
-            row[name + "_low"], row[name + "_high"] = _interval([x[j] for x in pairs])
-        out.append({**row, **verdict(row)})
+            medians = np.array([x[j] for x in pairs], dtype=float)
+            sc._intervals(row, name, medians)
+            ps.append((sv.one_sided_p(medians, -1), int(np.sum(~np.isnan(medians)))) if len(medians) else (1.0, 0))
+        p, n = max(ps)
+        row["p"], row["p_se"] = p, sv.share_se(p, n) if n else math.nan
+        out.append(row)
     return out
 
 
-def verdict(d):
-    highs = [d["ci_high"], d["sel_ci_high"], d["err_ci_high"], d["err_sel_ci_high"]]
-    resolved = (all(h < 1 for h in highs) and d["defined"] >= sc.DEFINED and not (d["floor_a"] or d["floor_b"]))
-    return {"resolved": bool(resolved)}
+def blocked(d):
+    """Why a dominance gets no test: a point at the floor."""
+    floor = [d["law_" + x] for x in "ab" if d["floor_" + x]]
+    return f"{' and '.join(floor)} at the floor" if floor else ""

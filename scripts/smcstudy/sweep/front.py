@@ -1,9 +1,11 @@
 """Each law's trade-off front in the sweep: per gain point the median over the Monte-Carlo
 plants, the non-dominated points, the front's hypervolume and where to refine it.
 
-Error: RMS error 2-8 s; chattering: torque RMS above metrics.CHATTER_CUTOFF, 2-8 s. A gain
-point is on the front only if every one of its runs is scored: tracked the step
-(metrics.tracked) and well-conditioned (sweep_worker's probe; not near the singularity)."""
+Error: RMS error 2-8 s; chattering: torque RMS above metrics.CHATTER_CUTOFF, 2-8 s. A run is
+scored if it tracked the step (metrics.tracked) and is well-conditioned (sweep_worker's probe;
+not near the singularity). A gain point is on the front only if it tracks on at least TRACK
+of its plants; its medians count each run that did not track as the worst value (infinite
+error and chattering) and leave out the tracked runs that are ill-conditioned."""
 
 import math
 
@@ -16,6 +18,9 @@ from smcstudy.sweep import grid as sweep_grid
 
 ERR, CHAT = "rms_error_late", "chattering_rms"
 SUMMARIZED = (ERR, CHAT, "chattering_tv", "chattering_rms_step", "torque_tv", "peak_torque", "rise_time_mean")
+# A point is on a front only if it tracks on at least this share of its plants (31 of 32,
+# 61 of 64: one failure in 20 at most); its failures count in its medians.
+TRACK = 0.95
 # The hypervolume's reference sits this many decades beyond the law's first front.
 HV_MARGIN = 0.1
 
@@ -25,19 +30,33 @@ def scored(r):
     return r["status"] == "ok" and r.get("condition", WELL) == WELL
 
 
+def value(r, k):
+    """A run's metric k as the medians count it: its value if scored, the worst (inf) if it
+    did not track, None (left out) if it tracked but is ill-conditioned."""
+    return r[k] if scored(r) else None if r["status"] == "ok" else math.inf
+
+
+def percentile(v, q):
+    """np.percentile, with inf where it interpolates between two infinite values (nan there)."""
+    with np.errstate(invalid="ignore"):
+        x = float(np.percentile(v, q))
+    return math.inf if math.isnan(x) else x
+
+
 def gains_of(p):
     return {g: p[g] for g in GAINS if g in p and not (isinstance(p[g], float) and math.isnan(p[g]))}
 
 
 def points(rows):
-    """One dict per (law, point): gains, median/p10/p90 of the metrics over the scored runs,
-    the tracked and scored fractions, and how many runs failed or are ill-conditioned."""
+    """One dict per (law, point): gains, median/p10/p90 of the metrics (value()), the
+    tracked and scored fractions, and how many runs failed or are ill-conditioned."""
     groups = {}
     for r in rows:
         groups.setdefault((r["law"], int(r["point"])), []).append(r)
     out = []
     for (law, p), rs in sorted(groups.items()):
         ok = [r for r in rs if scored(r)]
+        counted = [r for r in rs if value(r, ERR) is not None]
         d = {"law": law, "point": p, "default": rs[0]["default"], "runs": len(rs),
              "tracked": sum(r["status"] == "ok" for r in rs) / len(rs), "scored": len(ok) / len(rs),
              "failed": sum(r["status"].startswith("failed") for r in rs),
@@ -45,18 +64,18 @@ def points(rows):
              "near_singular": sum(r.get("condition") == "near-singular" for r in rs),
              **gains_of(rs[0])}
         for k in SUMMARIZED:
-            v = np.array([r[k] for r in ok])
+            v = np.array([value(r, k) for r in counted], dtype=float)
             d[k] = float(np.median(v)) if len(v) else math.nan
-            d[k + "_p10"], d[k + "_p90"] = (float(np.percentile(v, 10)), float(np.percentile(v, 90))) \
-                if len(v) else (math.nan, math.nan)
+            d[k + "_p10"], d[k + "_p90"] = (percentile(v, 10), percentile(v, 90)) if len(v) else (math.nan, math.nan)
         out.append(d)
     return out
 
 
 def front(pts):
-    """The non-dominated points (lower error and lower chattering) among those scored on
-    every plant, by increasing error."""
-    cand = sorted((p for p in pts if p["scored"] == 1.0), key=lambda p: (p[ERR], p[CHAT]))
+    """The non-dominated points (lower error and lower chattering) among those that track on
+    at least TRACK of their plants (and have finite medians), by increasing error."""
+    cand = sorted((p for p in pts if p["tracked"] >= TRACK and math.isfinite(p[ERR]) and math.isfinite(p[CHAT])),
+                  key=lambda p: (p[ERR], p[CHAT]))
     out, best = [], math.inf
     for p in cand:
         if p[CHAT] < best:

@@ -120,12 +120,14 @@ def code_digest():
     return h.hexdigest()[:16]
 
 
-def config(laws, mc, seed, budget=BUDGET, rounds=ROUNDS, drive=False, step=cosim.STEP, actuator=None):
-    """What identifies a sweep's runs: a resumed sweep must have the same."""
+def config(laws, mc, seed, budget=BUDGET, rounds=ROUNDS, drive=False, step=cosim.STEP, actuator=None,
+           heldout=HELDOUT_PLANTS):
+    """What identifies a sweep's runs (a resumed sweep must have the same), as run: its
+    held-out plants [count, disturbance seeds each, seed offset] included."""
     c = {"laws": laws, "mc": mc, "seed": seed, "grids": {k: GRIDS[k] for k in laws}, "budget": budget,
          "rounds": rounds, "bounds": BOUNDS, "scan_kb": SCAN_KB, "fmus": fmu_digest(laws, drive), "drive": drive,
          "spread": SPREAD, "dist_max": DIST_MAX, "kinds": KIND, "stop": cosim.STOP, "step": step,
-         "heldout": [HELDOUT_PLANTS, HELDOUT_SEEDS, HELDOUT_SEED_OFFSET], "code": code_digest()}
+         "heldout": [heldout, HELDOUT_SEEDS, HELDOUT_SEED_OFFSET], "code": code_digest()}
     c.update(actuator or {})  # only what is set: the sweeps at the Actuator's defaults keep their ids
     c["id"] = hashlib.sha256(json.dumps(c, sort_keys=True).encode()).hexdigest()[:16]
     return c

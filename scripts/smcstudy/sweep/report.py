@@ -22,6 +22,7 @@ from smcstudy.core import inertia  # noqa: E402
 from smcstudy.core import models  # noqa: E402
 from smcstudy.core import metrics  # noqa: E402
 from smcstudy.sweep import compare as sweep_compare  # noqa: E402
+from smcstudy.sweep import verdict as sweep_verdict  # noqa: E402
 from smcstudy.study import summary  # noqa: E402
 from smcstudy.sweep import grid as sweep_grid  # noqa: E402
 from smcstudy.sweep import front as sweep_front  # noqa: E402
@@ -114,7 +115,7 @@ def robustness_lines(pts, held):
 def plot_fronts(pts, fronts, knees, path):
     fig, ax = plt.subplots(figsize=(9, 6.5))
     for law, color in COLORS.items():
-        mine = [p for p in pts if p["law"] == law and p["scored"] == 1.0]
+        mine = [p for p in pts if p["law"] == law and p["tracked"] >= sweep_front.TRACK and math.isfinite(p[ERR])]
         if not mine:
             continue
         ax.scatter([p[ERR] for p in mine], [p[CHAT] for p in mine], s=10, color=color, alpha=0.3)
@@ -178,14 +179,16 @@ def span(values, fmt="{:.2e}"):
 
 
 def front_lines(pts, fronts, knees, flags, fl):
-    out = ["| law | scored on every plant | error on the front, min-max [rad] | chattering on the front, min-max "
-           "[N.m] | front points at the floor | front points meeting the disturbance bound | knee: gains, error, "
-           "chattering | default: error, chattering |", "|---|---|---|---|---|---|---|---|"]
+    out = ["| law | tracked on 95% of the plants | front points' failure rate, max | error on the front, min-max "
+           "[rad] | chattering on the front, min-max [N.m] | front points at the floor | front points meeting the disturbance bound | knee: gains, error, "
+           "chattering | default: error, chattering |", "|---|---|---|---|---|---|---|---|---|"]
     for law, fr in fronts.items():
         mine = [p for p in pts if p["law"] == law]
         kn, d = knees[law], next(p for p in mine if p["default"])
-        partly = "" if d["scored"] == 1.0 else f" (scored on {100 * d['scored']:.0f}%)"
-        out.append(f"| {law} | {sum(p['scored'] == 1.0 for p in mine)} of {len(mine)} | {span([p[ERR] for p in fr])} | "
+        partly = "" if d["tracked"] == 1.0 else f" (tracked on {100 * d['tracked']:.0f}%)"
+        rate = max(1 - p["tracked"] for p in fr) if fr else math.nan
+        out.append(f"| {law} | {sum(p['tracked'] >= sweep_front.TRACK for p in mine)} of {len(mine)} | "
+                   f"{100 * rate:.1f}% | {span([p[ERR] for p in fr])} | "
                    f"{span([p[CHAT] for p in fr])} | {sum(at_floor(p, fl) for p in fr)} of {len(fr)} | "
                    f"{sum(flags[law, p['point']] for p in fr)} of {len(fr)} | {label(kn)}, {kn[ERR]:.2e}, "
                    f"{kn[CHAT]:.2e} | {d[ERR]:.2e}, {d[CHAT]:.2e}{partly} |")
@@ -204,40 +207,50 @@ def interval(lo, hi):
     return f"{lo:.3g}-{hi:.3g}" if not (math.isnan(lo) or math.isnan(hi)) else "-"
 
 
+def interval_se(c, prefix):
+    """An interval with the larger Monte-Carlo error of its two ends."""
+    se = max(c.get(prefix + "_low_se", math.nan), c.get(prefix + "_high_se", math.nan))
+    return interval(c[prefix + "_low"], c[prefix + "_high"]) + (f" (+-{se:.1g})" if math.isfinite(se) else "")
+
+
+def verdict_text(c):
+    """The verdict cell: what is resolved, or why not, with the test's Holm p."""
+    if c["verdict"] == "resolved":
+        what = (f"{c['less_chattering']} chatters less" if "side" in c
+                else f"{c['law_a']} has less error and less chattering")
+        return f"{what} (Holm p = {c['p_holm']:.2g})"
+    return f"{c['verdict']}: {c['why']}"
+
+
 def comparison_lines(block, gains, heldout):
     comp = block["rows"]
-    out = ["| level [rad] | A | B | error A / B, selection [rad] | error A / B, held-out [rad] | chattering A/B, "
-           "held-out median | fixed-choice 95% | with selection 95% (defined) | error A/B | A wins / B wins | "
-           "verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| level [rad] | A | B | error A / B, selection [rad] | matched on the held-out plants: A | B | "
+           "error A / B, held-out [rad] | chattering A/B, held-out median | fixed-choice 95% | with selection 95% | "
+           "defined | error A/B | A wins / B wins | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in comp:
-        floor = [c["law_" + x] for x in "ab" if c["floor_" + x]]
-        if floor:
-            out.append(f"| {c['level']:.3g} | {bracket_label(c, 'a', gains)} | {bracket_label(c, 'b', gains)} | "
-                       f"{c['sel_error_a']:.3g} / {c['sel_error_b']:.3g} | {c['held_error_a']:.3g} / "
-                       f"{c['held_error_b']:.3g} | at the floor | - | - | {c['error_ratio']:.3g} | - | "
-                       f"{' and '.join(floor)} at the floor: no ratio |")
-            continue
-        verdict = (f"{c['less_chattering']} chatters less" if c["resolved"] else
-                   f"not resolved: defined in only {100 * c['defined']:.0f}% of the selection resamples"
-                   if c["defined"] < sweep_compare.DEFINED else
-                   f"not resolved (about {sweep_compare.plants_needed(c, heldout)} held-out plants would be needed)")
+        m = c["held_match"]
+        ma, mb = ((bracket_label({**c, "bracket_a": m[0]}, "a", gains), bracket_label({**c, "bracket_b": m[1]}, "b", gains))
+                  if m else ("-", "-"))
+        ratio = f"{c['median_ratio']:.3g}" if c["matched"] and not (c["floor_a"] or c["floor_b"]) else "-"
         out.append(f"| {c['level']:.3g} | {bracket_label(c, 'a', gains)} | {bracket_label(c, 'b', gains)} | "
-                   f"{c['sel_error_a']:.3g} / {c['sel_error_b']:.3g} | {c['held_error_a']:.3g} / {c['held_error_b']:.3g} | "
-                   f"{c['median_ratio']:.3g} | {interval(c['ci_low'], c['ci_high'])} | "
-                   f"{interval(c['sel_ci_low'], c['sel_ci_high'])} ({100 * c['defined']:.0f}%) | {c['error_ratio']:.3g} | "
-                   f"{c['wins_a']} / {c['wins_b']} | {verdict} |")
-    n = sum(c["resolved"] for c in comp)
+                   f"{c['sel_error_a']:.3g} / {c['sel_error_b']:.3g} | {ma} | {mb} | "
+                   f"{c['held_error_a']:.3g} / {c['held_error_b']:.3g} | {ratio} | {interval_se(c, 'ci')} | "
+                   f"{interval_se(c, 'sel_ci')} | {100 * c['defined']:.1f}% (+-{100 * c['defined_se']:.1f}) | "
+                   f"{c['error_ratio']:.3g} | {c['wins_a']} / {c['wins_b']} | {verdict_text(c)} |")
+    n = sum(c["verdict"] == "resolved" for c in comp)
+    u = sum(c["verdict"] == "undecided" for c in comp)
     nf = sum(c["floor_a"] or c["floor_b"] for c in comp)
-    out += ["", f"- {n} of {len(comp)} comparisons resolve (both intervals exclude 1 on the same side); "
-            f"{len(comp) - n} do not ({nf} of them because a point is at the floor). {block['dropped']} pairs of points at a common level were not listed: their "
-            f"median errors differ by more than {100 * (sweep_compare.MATCH - 1):.0f}%."]
+    nm = sum(not c["matched"] and not (c["floor_a"] or c["floor_b"]) for c in comp)
+    out += ["", f"- {n} of {len(comp)} comparisons resolve, {u} undecided, {len(comp) - n - u} not resolved ({nf} "
+            f"because a point is at the floor, {nm} not at equal error on the held-out plants). {block['dropped']} "
+            f"pairs of points at a common level were not listed: their selection median errors differ by more than "
+            f"{100 * (sweep_compare.MATCH - 1):.0f}%."]
     gaps = [max(c["held_error_a"], c["held_error_b"]) / min(c["held_error_a"], c["held_error_b"]) for c in comp
-            if c["held_error_a"] > 0 and c["held_error_b"] > 0]
+            if c["matched"]]
     if gaps:
-        out.append(f"- Equal error holds on the selection plants (within {100 * (sweep_compare.MATCH - 1):.0f}%); on the "
-                   f"held-out plants the compared median errors differ by up to {100 * (max(gaps) - 1):.0f}% "
-                   f"(median {100 * (float(np.median(gaps)) - 1):.0f}%): the column 'error A/B' gives the per-run "
-                   "error ratio the chattering ratio comes with.")
+        out.append(f"- On the held-out plants the matched median errors differ by up to {100 * (max(gaps) - 1):.1f}% "
+                   f"(median {100 * (float(np.median(gaps)) - 1):.1f}%); 'error A/B' is the median per-run error "
+                   "ratio the chattering ratio comes with.")
     tested = {(d["law_a"], d["law_b"]) for d in block.get("dominance", [])}
     for a, b, sa, sb, top in block.get("apart", []):
         low = b if top == a else a
@@ -248,7 +261,7 @@ def comparison_lines(block, gains, heldout):
                    f"{sa[1]:.2e} rad, {b} {sb[0]:.2e} to {sb[1]:.2e} rad); these runs cannot put them at equal "
                    f"error.{dominated}")
     if block.get("without_front"):
-        out.append(f"- No front here (no point scored on every plant): {', '.join(block['without_front'])}.")
+        out.append(f"- No front here (no point tracked on 95% of the plants): {', '.join(block['without_front'])}.")
     return out + dominance_lines(block.get("dominance", []), gains)
 
 
@@ -260,30 +273,28 @@ def dominance_lines(doms, gains):
            "held-out plants (dominance.py): A's point dominating B's point nearest to A's front in error; per "
            "run both ratios A/B, their medians and 95% intervals, fixed-choice and with the selection (resamples of "
            "the selection plants that re-derive both fronts and the pair; defined where the fronts still share no "
-           "error level and A's still dominates). Resolved needs all four intervals below 1.", "",
+           "error level and A's still dominates). Resolved needs all four one-sided bootstrap p-values (their largest is the "
+           "test's p) below the Holm threshold by the margin, and the defined share likewise.", "",
            "| A | B | error A / B, selection [rad] | chattering A / B, selection [N.m] | error A/B, held-out median | "
            "fixed-choice 95% | with selection 95% | chattering A/B, held-out median | fixed-choice 95% | "
            "with selection 95% | defined | runs A less of both / B less of both | verdict |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for d in doms:
-        floor = [d["law_" + x] for x in "ab" if d["floor_" + x]]
-        verdict = (f"{d['law_a']} has less error and less chattering" if d["resolved"] else
-                   f"not resolved: {' and '.join(floor)} at the floor" if floor else
-                   f"not resolved: defined in only {100 * d['defined']:.0f}% of the selection resamples"
-                   if not d["defined"] >= sweep_compare.DEFINED else "not resolved: an interval reaches 1")
+        verdict = verdict_text(d)
         out.append(f"| {bracket_label(d, 'a', gains)} | {bracket_label(d, 'b', gains)} | "
                    f"{d['sel_error_a']:.3g} / {d['sel_error_b']:.3g} | {d['sel_chat_a']:.3g} / {d['sel_chat_b']:.3g} | "
                    f"{d['error_ratio']:.3g} | {interval(d['err_ci_low'], d['err_ci_high'])} | "
                    f"{interval(d['err_sel_ci_low'], d['err_sel_ci_high'])} | {d['median_ratio']:.3g} | "
-                   f"{interval(d['ci_low'], d['ci_high'])} | {interval(d['sel_ci_low'], d['sel_ci_high'])} | "
-                   f"{100 * d['defined']:.0f}% | {d['wins_a']} / {d['wins_b']} | {verdict} |")
+                   f"{interval(d['ci_low'], d['ci_high'])} | {interval_se(d, 'sel_ci')} | "
+                   f"{100 * d['defined']:.1f}% (+-{100 * d['defined_se']:.1f}) | {d['wins_a']} / {d['wins_b']} | {verdict} |")
     won = [d for d in doms if d["resolved"]]
     tops = {}
     for d in won:
         tops.setdefault(d["law_a"], []).append(d["law_b"])
     said = "; ".join(f"{a} over {', '.join(bs)}" for a, bs in tops.items()) if won else "none"
     out += ["", f"- Dominance resolved on the held-out plants (less error and less chattering, all four intervals "
-            f"below 1): {said} ({len(won)} of {len(doms)} tested)."]
+            f"below 1, Holm p below {sweep_verdict.ALPHA:g} by {sweep_verdict.MARGIN:g} Monte-Carlo errors): {said} "
+            f"({len(won)} of {len(doms)} tested; {sum(d['verdict'] == 'undecided' for d in doms)} undecided)."]
     return out
 
 
@@ -364,20 +375,26 @@ def write_csv(rows, keys, path):
 def comparison_csv(comps, gains, path):
     keys = ["set", "level", "position", "law_a", "gains_a", "law_b", "gains_b", "floor_a", "floor_b", "sel_error_a",
             "sel_error_b", "held_error_a",
-            "held_error_b", "median_ratio", "error_ratio", "ci_low", "ci_high", "sel_ci_low", "sel_ci_high", "defined",
-            "runs", "scored_runs", "wins_a", "wins_b", "resolved", "less_chattering"]
+            "held_error_b", "matched", "matched_a", "matched_b", "median_ratio", "error_ratio", "ci_low", "ci_low_se",
+            "ci_high", "ci_high_se", "sel_ci_low", "sel_ci_low_se", "sel_ci_high", "sel_ci_high_se", "fixed_defined",
+            "defined", "defined_se", "p", "p_se", "p_holm", "p_holm_se", "runs", "scored_runs", "wins_a", "wins_b",
+            "verdict", "why", "resolved", "less_chattering"]
     rows = []
     for key, block in comps.items():
         for c in block["rows"]:
-            rows.append({**c, "set": key, "gains_a": bracket_label(c, "a", gains), "gains_b": bracket_label(c, "b", gains)})
+            m = c["held_match"]
+            rows.append({**c, "set": key, "gains_a": bracket_label(c, "a", gains), "gains_b": bracket_label(c, "b", gains),
+                         "matched_a": bracket_label({**c, "bracket_a": m[0]}, "a", gains) if m else "",
+                         "matched_b": bracket_label({**c, "bracket_b": m[1]}, "b", gains) if m else ""})
     write_csv(rows, keys, path)
 
 
 def dominance_csv(comps, gains, path):
     keys = ["set", "law_a", "gains_a", "law_b", "gains_b", "floor_a", "floor_b", "sel_error_a", "sel_error_b",
             "sel_chat_a", "sel_chat_b", "held_error_a", "held_error_b", "error_ratio", "err_ci_low", "err_ci_high",
-            "err_sel_ci_low", "err_sel_ci_high", "median_ratio", "ci_low", "ci_high", "sel_ci_low", "sel_ci_high",
-            "defined", "runs", "scored_runs", "wins_a", "wins_b", "resolved"]
+            "err_sel_ci_low", "err_sel_ci_high", "median_ratio", "ci_low", "ci_high", "sel_ci_low", "sel_ci_low_se",
+            "sel_ci_high", "sel_ci_high_se", "defined", "defined_se", "p", "p_se", "p_holm", "p_holm_se", "runs",
+            "scored_runs", "wins_a", "wins_b", "verdict", "why", "resolved"]
     rows = [{**d, "set": key, "gains_a": bracket_label(d, "a", gains), "gains_b": bracket_label(d, "b", gains)}
             for key, block in comps.items() for d in block.get("dominance", [])]
     write_csv(rows, keys, path)
@@ -491,7 +508,9 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
            f"each) for the comparisons; {len(held)} under the held disturbance. {n_sc} of the {len(rows)} front runs "
            "are scored (tracked the step: every axis within "
            f"{metrics.TRACK_TOL:g} rad over the last {metrics.TRACK_WINDOW:g} s; and well-conditioned). Per gain point "
-           "the median over its plants; a point is on a front only if every one of its runs is scored. Files: "
+           f"the median over its plants, a run that did not track counting as the worst value (infinite error and "
+           f"chattering) and an ill-conditioned one left out; a point is on a front only if it tracked on at least "
+           f"{100 * sweep_front.TRACK:g}% of its plants (its failure rate shown). Files: "
            f"`{where}/runs.csv`, `points.csv`, `comparison.csv`, `dominance.csv`, `rounds.csv`; figures `fronts.png`, `ratios.png`, "
            "`robustness.png`.",
            "", f"Rounds: every law spends exactly {result['budget']} gain points ({result['budget'] * result['mc']} runs) "
@@ -507,8 +526,9 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
             "and cut to 2-8 s): such a point is not told apart from a law that adds no chattering, and its ratios "
             "measure the floor, not the law.",
             "- Meeting the disturbance bound: the switching gain (K, or Ka) at or above max |tau_dist| on every plant "
-            "of the point, for SuperTwistingSMC k2 at or above max |d tau_dist / dt| (a sliding-mode design); below "
-            "it the law no longer rejects the disturbance by sliding."]
+            "of the point, for SuperTwistingSMC Levant's sufficient condition on every plant: k2 > C and k1^2 >= "
+            "4 C J (k2 + C) / (k2 - C), C = max |d tau_dist / dt| and J the plant's largest inertia at the target "
+            "(a sliding-mode design); below it the law is not shown to reject the disturbance by sliding."]
     for key, title in (("all", "all scored points"), ("design", "only points meeting the disturbance bound")):
         out += ["", f"### Comparisons at equal error, {title}", ""]
         if key == "all":
@@ -521,9 +541,19 @@ def lines(result, pts, fronts, knees, laws, flags, fl, gains):
                     "and re-derive the fronts and the points at the same position in their shared error span; "
                     "defined: the share of resamples whose fronts still share a span there, with points that ran "
                     "on the held-out plants, which are those that at least "
-                    f"{100 * sweep_compare.MIN_SHARE:g}% of a comparison's resamples use). Resolved needs both "
-                    f"intervals on one side of 1 and the comparison defined in {100 * sweep_compare.DEFINED:g}% of "
-                    "the resamples. Held-out runs that are not scored are left out of the ratios.", ""]
+                    f"{100 * sweep_compare.MIN_SHARE:g}% of a comparison's resamples use, and the chosen points' "
+                    "front neighbours). On the held-out plants both points are matched again: each re-interpolated "
+                    "along its law's held-out front at the geometric mean of their held-out median errors, in every "
+                    "resample too; a ratio is given only where the matched errors are within "
+                    f"{100 * (sweep_compare.MATCH - 1):.0f}%. A held-out run that did not track counts against its "
+                    "law (infinite error and chattering: a ratio against it favours the other law; two failures "
+                    "tie); an ill-conditioned one is left out. Each test's p is twice the larger one-sided bootstrap "
+                    "p of its side over the two bootstraps; the report's tests (comparisons and dominances, both "
+                    f"sets) are one family, Holm-corrected at {sweep_verdict.ALPHA:g}. Resolved needs the Holm p "
+                    f"below {sweep_verdict.ALPHA:g} and the defined share at or above "
+                    f"{100 * sweep_compare.DEFINED:g}%, each by {sweep_verdict.MARGIN:g} Monte-Carlo standard errors "
+                    f"(binomial, over B = {sweep_compare.BOOTSTRAP} resamples each); within them it is undecided. "
+                    "The intervals' ends carry their Monte-Carlo error (order statistics).", ""]
         out += comparison_lines(result["comparisons"][key], gains, result["heldout_plants"])
     out += ["", "### Outcomes and conditioning", ""] + conditioning_lines(rows + ho)
     out += [""] + failure_lines(rows + held + ho)

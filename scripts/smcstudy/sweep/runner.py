@@ -436,7 +436,7 @@ def heldout(runner, args, rows, nominal, say):
     for key, (comps, res, facts) in plans.items():
         out[key] = {"rows": sc.evaluate(held, comps, res), "dominance": sd.evaluate(held, *doms[key]),
                     "planned": len(comps), **facts}
-    return out, got
+    return sc.decide(out), got
 
 
 def robustness(runner, laws, rows, mc_plants):
@@ -455,7 +455,7 @@ def robustness(runner, laws, rows, mc_plants):
 
 def run(args, say=print):
     cfg = sweep_grid.config(args.laws, args.mc, args.seed, args.budget, args.rounds, args.drive, args.step,
-                            args.actuator)
+                            args.actuator, args.heldout)
     cfg["heldout_plants"] = args.heldout
     done = prepare(args.work, cfg, args.fresh)
     plant = cosim.start_values("SphericalMotor")
