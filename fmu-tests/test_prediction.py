@@ -131,3 +131,25 @@ def test_a_cycle_that_is_two_tones_is_not_one_tone():
     f, a, tone = harmonic.steady(t, one)
     assert tone and abs(f - 50) < 0.05 and abs(a - 1) < 0.01
     assert not harmonic.steady(t, two)[2]
+
+
+def test_the_drive_exchanged_finer_is_the_loop_at_one_exchange_and_converges_to_the_plants_own_steps():
+    """drive_substeps = 1 is the loop as it was; with an ideal Actuator and Sensor, N = 2
+    exchanges per step differ from one only by the plant's integration over two half steps
+    (its stepping), far below the signals."""
+    import numpy as np
+    drive = {"Actuator": cosim.IDEAL_PARASITICS["Actuator"], "Sensor": cosim.IDEAL_PARASITICS["Sensor"]}
+    one = cosim.closed_loop("SMC", cosim.SCENARIOS["nominal"], stop=0.5, parasitics=drive)
+    same = cosim.closed_loop("SMC", cosim.SCENARIOS["nominal"], stop=0.5, parasitics=drive, drive_substeps=1)
+    assert all(np.array_equal(one[k], same[k]) for k in one)
+    two = cosim.closed_loop("SMC", cosim.SCENARIOS["nominal"], stop=0.5, parasitics=drive, drive_substeps=2)
+    gap = np.max(np.abs(two["q"] - one["q"]))
+    assert 0 < gap < 1e-6, gap
+    with pytest.raises(ValueError, match="drive_substeps"):
+        cosim.closed_loop("SMC", cosim.SCENARIOS["nominal"], stop=0.1, drive_substeps=2)
+
+
+def test_the_hold_tables_cycles_settle_and_the_runs_sit_on_them():
+    rows = prediction.hold_rows(quick=True)
+    assert {r["substeps"] for r in rows} == set(prediction.HOLD_SUBSTEPS[:2])
+    assert all(prediction.on_cycle(r) for r in rows if r["one_tone"])

@@ -69,10 +69,11 @@ def predicted(law, loop, params):
     return describing.super_twisting(loop, v["k1[1]"], v["k2[1]"])
 
 
-def measured(law, params, mu_steps, delay_steps, stop=STOP):
-    """Per axis (frequency, S amplitude, torque amplitude, one tone) over [FROM, stop]."""
+def measured(law, params, mu_steps, delay_steps, stop=STOP, substeps=1):
+    """Per axis (frequency, S amplitude, torque amplitude, one tone) over [FROM, stop];
+    substeps: the drive's exchanges per controller step (cosim.closed_loop)."""
     actuator = {"order": 2, "mu": mu_steps * H, "delay": delay_steps * H}
-    r = cosim.closed_loop(law, cosim.SCENARIOS["nominal"], params, stop=stop,
+    r = cosim.closed_loop(law, cosim.SCENARIOS["nominal"], params, stop=stop, drive_substeps=substeps,
                           parasitics={"Actuator": actuator, "Sensor": cosim.IDEAL_PARASITICS["Sensor"]})
     keep = r["time"] >= FROM - 1e-12
     t = r["time"][keep]
@@ -117,6 +118,86 @@ def rows(quick=False):
                         "tau_pred": p.amplitude_torque if p else math.nan, "tau_meas": at,
                         "one_tone": one, "cycle": cycle_measured(law, params, a), "exact": cyc, "near": near})
     return out
+
+
+# The drive's second hold: SMC at mu = 2 ms with plant, Actuator and Sensor exchanged N times
+# per controller step (the controller still at h), N doubling.
+HOLD_CASE, HOLD_SUBSTEPS, CONVERGED = (2, 0), (1, 2, 4, 8, 16), 0.01
+
+
+def hold_gaps(quick=False):
+    steps = [n for n in (HOLD_SUBSTEPS[:2] if quick else HOLD_SUBSTEPS) if n > 1]
+    return dict(zip(steps, pool.starmap(ideal_gap, [(n,) for n in steps])))
+
+
+def hold_rows(quick=False):
+    """Per N and axis: the measured cycle and the exact cycles with N exchanges per step."""
+    steps = HOLD_SUBSTEPS[:2] if quick else HOLD_SUBSTEPS
+    meas = pool.starmap(measured, [("SMC", {}, *HOLD_CASE, STOP, n) for n in steps])
+    K = cosim.start_values("SMC")["K[1]"]
+    out = []
+    for n, m in zip(steps, meas):
+        for axis, (loop, (f, a, _, one)) in enumerate(zip(loops(*HOLD_CASE), m), 1):
+            cyc = [c for c in tsypkin.cycles(loop.J, loop.lam, H, K, loop.mu, loop.order, 0, substeps=n)
+                   if c.amplitude_S >= 1e-3]
+            out.append({"substeps": n, "axis": axis, "f": f, "a": a, "one_tone": one, "exact": cyc})
+    return out
+
+
+def ideal_gap(substeps, stop=STOP):
+    """max |q| difference between the loop with an ideal Actuator and Sensor exchanged
+    `substeps` times per step and exchanged once: the plant's integration over h / N steps."""
+    drive = {"Actuator": cosim.IDEAL_PARASITICS["Actuator"], "Sensor": cosim.IDEAL_PARASITICS["Sensor"]}
+    runs = [cosim.closed_loop("SMC", cosim.SCENARIOS["nominal"], stop=stop, parasitics=drive, drive_substeps=n)
+            for n in (1, substeps)]
+    return float(abs(runs[1]["q"] - runs[0]["q"]).max())
+
+
+def settled(rows):
+    """The smallest N whose exact cycles (every one, every axis) move by under CONVERGED in
+    frequency and amplitude when N doubles, or None."""
+    by = {}
+    for r in rows:
+        by.setdefault(r["substeps"], []).append(r["exact"])
+    ns = sorted(by)
+    for a, b in zip(ns, ns[1:]):
+        if b == 2 * a and all(len(x) == len(y) and all(abs(p.frequency / q.frequency - 1) < CONVERGED and
+                                                       abs(p.amplitude_S / q.amplitude_S - 1) < CONVERGED
+                                                       for p, q in zip(x, y)) for x, y in zip(by[a], by[b])):
+            return a
+    return None
+
+
+def hold_lines(rows, gaps):
+    """gaps: {N: ideal_gap(N)}."""
+    n = settled(rows)
+    out = ["The drive's second hold: the co-simulated loop exchanges Actuator, plant and Sensor once per "
+           "controller step, so the plant holds the Actuator's output over the step, which no physical drive "
+           "does. Here SMC at mu = 2 ms (the first case above) with plant, Actuator and Sensor exchanged N "
+           "times per step at h / N, the controller still sampling at h (`cosim.closed_loop(..., drive_substeps=N)`), "
+           "against the exact cycles of the same loop (every coexisting one: frequency / S amplitude).", "",
+           "| N | axis | f measured [Hz] | S amplitude measured | one tone | exact cycles [Hz / S amplitude] |",
+           "|---|---|---|---|---|---|"]
+    for r in rows:
+        ex = ", ".join(f"{c.frequency:.3g} / {c.amplitude_S:.3g}" for c in r["exact"]) or "none"
+        out.append(f"| {r['substeps']} | {r['axis']} | {g(r['f'])} | {g(r['a'])} | {'yes' if r['one_tone'] else 'no'} "
+                   f"| {ex} |")
+    one = [r for r in rows if r["one_tone"]]
+    on = sum(on_cycle(r) for r in one)
+    out += ["", (f"The exact cycles settle at N = {n}: doubling it moves none of them by {CONVERGED:.0%} in frequency "
+                 "or amplitude." if n else "The exact cycles do not settle within the N run.")
+            + f" {on} of the {len(one)} one-tone measured rows sit on one of their N's exact cycles (frequency within "
+            f"{harmonic.TONE_F:.0%}, amplitude within {harmonic.TONE_A:.0%}); a run may sit on another of the "
+            "coexisting cycles at another N. With an ideal Actuator and Sensor the loop exchanged N times stays the "
+            "ideal loop up to the plant's own integration over h / N: max |q| difference from N = 1 "
+            + ", ".join(f"{v:.1e} rad at N = {k}" for k, v in gaps.items())
+            + f" over {STOP:g} s. The gain sweeps' drive loops still exchange once per step (docs/chattering.md)."]
+    return out
+
+
+def on_cycle(r):
+    return any(abs(r["f"] / c.frequency - 1) <= harmonic.TONE_F and abs(r["a"] / c.amplitude_S - 1) <= harmonic.TONE_A
+               for c in r["exact"])
 
 
 def phi_scan(quick=False):
@@ -240,7 +321,7 @@ def parse(argv):
 
 def write(say=print):
     """The full table into results/prediction.md (the main job's step); returns its lines."""
-    lines = report(rows(), phi_scan())
+    lines = report(rows(), phi_scan()) + [""] + hold_lines(hold_rows(), hold_gaps())
     (cosim.ROOT / "results" / "prediction.md").write_text(stamp.stamped("\n".join(lines) + "\n"))
     say(next(line for line in lines if line.startswith("Within")))
     return lines
@@ -249,7 +330,7 @@ def write(say=print):
 def main(argv):
     args = parse(argv)
     if args.quick:
-        print("\n".join(report(rows(True), phi_scan(True))))
+        print("\n".join(report(rows(True), phi_scan(True)) + [""] + hold_lines(hold_rows(True), hold_gaps(True))))
         return 0
     print("\n".join(write(lambda s: None)))
     return 0

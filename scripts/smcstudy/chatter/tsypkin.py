@@ -32,27 +32,34 @@ class Cycle:
     amplitude_torque: float
 
 
-def system(J, lam, h, mu, order=2, delay_steps=0):
+def system(J, lam, h, mu, order=2, delay_steps=0, substeps=1):
     """(A, B, S row, torque row) of the sampled loop with the equivalent term's feedback
     closed; the state: e, de, the lags' states (the last is the applied torque), and the
-    m = delay_steps commands in the Actuator's delay line (newest first)."""
+    m = delay_steps commands in the Actuator's delay line (newest first). substeps N: plant
+    and Actuator exchange N times per controller step (the plant holds the torque over h / N)."""
     m, n = delay_steps, 2 + order + delay_steps
-    # The lags over one step with their input held: exact, by the matrix exponential.
+    d = h / substeps
+    # The lags over one substep with their input held: exact, by the matrix exponential.
     lag = np.zeros((order + 1, order + 1))
     for i in range(order):
         lag[i, i] = -1.0 / mu
         lag[i, i - 1 if i else order] = 1.0 / mu  # input: the command (column `order`), then the previous lag
-    step = expm(lag * h)
-    phi, gamma = step[:order, :order], step[:order, order]
-    A, Bc = np.zeros((n, n)), np.zeros(n)
+    step = expm(lag * d)
     tau = 1 + order  # index of the applied torque
-    A[0, 0], A[0, 1], A[0, tau] = 1.0, h, h * h / (2 * J)
-    A[1, 1], A[1, tau] = 1.0, h / J
-    A[2:2 + order, 2:2 + order] = phi
+    # Plant and lags over one substep, with the Actuator's input r held: x <- P x + g r.
+    P, g = np.zeros((tau + 1, tau + 1)), np.zeros(tau + 1)
+    P[0, 0], P[0, 1], P[0, tau] = 1.0, d, d * d / (2 * J)
+    P[1, 1], P[1, tau] = 1.0, d / J
+    P[2:, 2:], g[2:] = step[:order, :order], step[:order, order]
+    Pn, gn = np.eye(tau + 1), np.zeros(tau + 1)
+    for _ in range(substeps):
+        Pn, gn = P @ Pn, P @ gn + g
+    A, Bc = np.zeros((n, n)), np.zeros(n)
+    A[:tau + 1, :tau + 1] = Pn
     if m == 0:
-        Bc[2:2 + order] = gamma  # the lags take this step's command
+        Bc[:tau + 1] = gn  # the lags take this step's command
     else:
-        A[2:2 + order, 2 + order + m - 1] = gamma  # the oldest command in the line
+        A[:tau + 1, 2 + order + m - 1] = gn  # the oldest command in the line
         Bc[2 + order] = 1.0  # the newest
         for i in range(1, m):
             A[2 + order + i, 2 + order + i - 1] = 1.0
@@ -65,9 +72,9 @@ def system(J, lam, h, mu, order=2, delay_steps=0):
     return A + np.outer(Bc, F), Bc, S, T
 
 
-def cycles(J, lam, h, K, mu, order=2, delay_steps=0, n_max=N_MAX):
+def cycles(J, lam, h, K, mu, order=2, delay_steps=0, n_max=N_MAX, substeps=1):
     """Every symmetric cycle of half-period 1..n_max steps that exists, by increasing N."""
-    A, B, S, T = system(J, lam, h, mu, order, delay_steps)
+    A, B, S, T = system(J, lam, h, mu, order, delay_steps, substeps)
     n = len(B)
     out = []
     power = np.eye(n)  # A^N

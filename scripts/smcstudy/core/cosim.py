@@ -103,7 +103,7 @@ PARASITIC_PORTS = {"Actuator": (vec("tau_cmd"), TAU), "Sensor": (Q + DQ, vec("q_
 
 
 def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP, step=STEP,
-                scheme="gauss-seidel", clock="uniform", fmi=2, parasitics=None):
+                scheme="gauss-seidel", clock="uniform", fmi=2, parasitics=None, drive_substeps=1):
     """Runs the loop and returns the trace at every communication point t_k, k = 0..n: time, q, dq, tau_dist (plant), tau, S, q_ref (controller), and tau_in: the
     torque set on the plant for the step from t_k (row n: the one a further step would use).
 
@@ -121,7 +121,10 @@ def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP
     gauss-seidel scheme) puts those FMUs in the loop: controller -> Actuator -> plant ->
     Sensor -> controller; then tau is the command and tau_in the applied torque. With the
     Jacobi schemes each of the four steps on what the others gave after the previous step
-    (jacobi-exchanged: after one pass along the loop from the plant at initialization)."""
+    (jacobi-exchanged: after one pass along the loop from the plant at initialization).
+    `drive_substeps` N (gauss-seidel with parasitics): the controller samples and steps at
+    `step`; the plant, the Actuator and the Sensor exchange and step N times in it, at step / N
+    (the plant then holds the Actuator's output over step / N, not over the whole step)."""
     if scheme not in SCHEMES:
         raise ValueError(f"unknown scheme {scheme!r}: one of {SCHEMES}")
     parasitics = parasitics or {}
@@ -141,8 +144,10 @@ def closed_loop(controller, plant_params=None, controller_params=None, stop=STOP
             slaves.append(kind(fmu(name, fmi), name=name.lower()).start(params))
             chain[name], drive[name] = _through(slaves[-1], *PARASITIC_PORTS[name]), slaves[-1]
         points = communication_points(n, step, clock)
-        rows = _run(plant, ctrl, points, scheme, chain) if scheme == "gauss-seidel" or not chain else \
-            _run_jacobi_drive(plant, ctrl, points, scheme, drive)
+        if drive_substeps != 1 and (scheme != "gauss-seidel" or not chain):
+            raise ValueError("drive_substeps needs the gauss-seidel scheme and parasitics")
+        rows = _run(plant, ctrl, points, scheme, chain, drive_substeps) if scheme == "gauss-seidel" or not chain \
+            else _run_jacobi_drive(plant, ctrl, points, scheme, drive)
     finally:
         for s in slaves:
             s.close()
@@ -162,7 +167,7 @@ def _through(slave, inputs, outputs):
     return through, slave.fmu.doStep
 
 
-def _run(plant, ctrl, points, scheme, chain=None):
+def _run(plant, ctrl, points, scheme, chain=None, substeps=1):
     chain = chain or {}
     actuate = chain.get("Actuator", (lambda x: x, None))[0]
     sense = chain.get("Sensor", (lambda x: x, None))[0]
@@ -191,6 +196,9 @@ def _run(plant, ctrl, points, scheme, chain=None):
         rows[k, 0], rows[k, 1:10], rows[k, 10:19], rows[k, 19:] = t, y, u, tau
         if k == n:
             break
+        if substeps > 1:
+            _substeps(plant, ctrl, (t, steps[k], substeps), u, tau, (actuate, sense, extra_steps), (p_out, p_in))
+            continue
         set_p(p_in, tau)
         plant.fmu.doStep(t, steps[k])
         if not gauss_seidel:
@@ -203,6 +211,25 @@ def _run(plant, ctrl, points, scheme, chain=None):
             meas = list(get_p(p_out))[:6]
             tau = list(get_c(c_out))[:3]
     return rows
+
+
+def _substeps(plant, ctrl, when, u, tau, drive, ports):
+    """One controller step of the drive exchanged finer: the controller steps once over h
+    with its command u held; plant, Actuator and Sensor exchange and step N times over h / N."""
+    t, h, n = when
+    actuate, sense, extra_steps = drive
+    p_out, p_in = ports
+    ctrl.fmu.doStep(t, h)
+    d = h / n
+    for j in range(n):
+        tj = t + j * d
+        if j:
+            sense(list(plant.get_real(p_out)[:6]))  # the Sensor's inputs at the substep
+            tau = actuate(list(u[:3]))  # the Actuator's output now (its command held)
+        plant.set_real(p_in, tau)
+        plant.fmu.doStep(tj, d)
+        for do_step in extra_steps:
+            do_step(tj, d)
 
 
 def _run_jacobi_drive(plant, ctrl, points, scheme, drive):
