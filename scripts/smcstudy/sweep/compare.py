@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from smcstudy.sweep import verdict as sv
-from smcstudy.sweep.front import CHAT, ERR, TRACK, front, gains_of, scored
+from smcstudy.sweep.front import CHAT, ERR, TRACK, front, gains_of, percentile, scored
 from smcstudy.sweep.verdict import DEFINED  # noqa: F401 (the comparisons' threshold, named here too)
 
 MATCH = 1.1  # compared median errors within 10% of each other
@@ -390,15 +390,10 @@ def _matched_median(held, c, ba, bb, idx, fronts=None):
 
 
 def pct(v, q):
-    """np.percentile of v's values that are not nan (inf where it falls between two infinite
-    values; nan if none)."""
+    """front.percentile of v's values that are not nan (nan if none)."""
     v = np.asarray(v, dtype=float)
     v = v[~np.isnan(v)]
-    if not len(v):
-        return math.nan
-    with np.errstate(invalid="ignore"):
-        x = float(np.percentile(v, q))
-    return math.inf if math.isnan(x) else x
+    return percentile(v, q) if len(v) else math.nan
 
 
 def _intervals(row, prefix, medians):
