@@ -5,14 +5,18 @@
 //! `fmi3*` functions, with `fmi::shims`, `fmi::handles` and `fmi::platform` the only
 //! `unsafe` code), `fmi::instance` (the safe, version-neutral state machine and checks),
 //! `model` (the trait every model implements) and `models` (one file of pure logic each).
+//! The control laws themselves are the `smc-laws` crate (no_std), which the firmware C API
+//! (`smc-laws-c`) shares.
 
 pub mod control;
 pub mod disturbance;
 pub mod dynamics;
 pub mod fmi;
 pub mod fmt;
-pub mod fuzzy;
-pub mod math;
+/// The Mamdani engine of the fuzzy law, from the law crate.
+pub use smc_laws::fuzzy;
+/// The portable elementary functions, from the law crate.
+pub use smc_laws::math;
 pub mod model;
 pub mod models;
 pub mod parasitic;

@@ -2,9 +2,9 @@
 //! the reference generator's state and the PID integral, evaluates the law at each
 //! communication point from the inputs there, and holds the torque over the step.
 
-use crate::control::laws;
-use crate::control::reference::{Generator, Reference};
-use crate::control::sliding::{self, Sliding, Surface};
+use crate::control::reference::Reference;
+use crate::control::sampled::{Fault, Inputs, Sampler, Setup, Target};
+use crate::control::sliding::{Sliding, Surface};
 use crate::dynamics::Inertia;
 use crate::fmt::Num;
 use crate::model::{Model, ModelInfo, StepResult, Vars};
@@ -105,60 +105,53 @@ pub const COMMON_EQUATIONS: &[&str] = &[
 #[derive(Clone, Debug)]
 pub struct Controller<L: Law> {
     law: L,
-    integral: Vector3<f64>,
-    /// The step reference's value before step_time: q at the first communication point.
-    hold: Vector3<f64>,
-    /// A step has been taken: `hold` is frozen.
-    started: bool,
+    /// The integral of e, the step reference's hold and whether a step was taken.
+    sampler: Sampler,
 }
 
 impl<L: Law> Controller<L> {
-    fn model(vars: &Vars) -> Inertia {
-        Inertia {
-            ia: vars.get(L::VRS.ia_hat),
-            ic: vars.get(L::VRS.ic_hat),
-        }
-    }
-
-    fn generator(&self, vars: &Vars) -> Generator {
+    /// The law crate's setup from the variables.
+    fn setup(vars: &Vars) -> Setup {
         let v = &L::VRS;
-        match vars.int(v.reference) {
-            0 => Generator::External(Reference {
-                q: vars.vec3(v.q_ref_in),
-                dq: vars.vec3(v.dq_ref_in),
-                ddq: vars.vec3(v.ddq_ref_in),
-            }),
-            1 => Generator::Step {
+        let target = match vars.int(v.reference) {
+            0 => Target::External,
+            1 => Target::Step {
                 target: vars.vec3(v.step_target),
                 time: vars.get(v.step_time),
-                hold: self.hold,
             },
-            _ => Generator::Sine {
+            _ => Target::Sine {
                 offset: vars.vec3(v.sine_offset),
                 amplitude: vars.vec3(v.sine_amplitude),
                 frequency: vars.get(v.sine_frequency),
             },
+        };
+        Setup {
+            surface: if vars.int(v.surface) == 2 {
+                Surface::Pid
+            } else {
+                Surface::Pd
+            },
+            lambda: vars.vec3(v.lambda),
+            model: Inertia {
+                ia: vars.get(v.ia_hat),
+                ic: vars.get(v.ic_hat),
+            },
+            tau_max: vars.vec3(v.tau_max),
+            target,
         }
     }
 
-    fn evaluate(&self, vars: &Vars, t: f64) -> (Reference, Sliding) {
+    fn inputs(vars: &Vars) -> Inputs {
         let v = &L::VRS;
-        let surface = if vars.int(v.surface) == 2 {
-            Surface::Pid
-        } else {
-            Surface::Pd
-        };
-        let r = self.generator(vars).at(t);
-        let s = sliding::evaluate(
-            surface,
-            &vars.vec3(v.lambda),
-            Self::model(vars),
-            &vars.vec3(v.q),
-            &vars.vec3(v.dq),
-            &r,
-            &self.integral,
-        );
-        (r, s)
+        Inputs {
+            q: vars.vec3(v.q),
+            dq: vars.vec3(v.dq),
+            reference: Reference {
+                q: vars.vec3(v.q_ref_in),
+                dq: vars.vec3(v.dq_ref_in),
+                ddq: vars.vec3(v.ddq_ref_in),
+            },
+        }
     }
 }
 
@@ -170,9 +163,7 @@ impl<L: Law> Model for Controller<L> {
     fn new() -> Self {
         Controller {
             law: L::new(),
-            integral: Vector3::zeros(),
-            hold: Vector3::zeros(),
-            started: false,
+            sampler: Sampler::default(),
         }
     }
 
@@ -197,20 +188,16 @@ impl<L: Law> Model for Controller<L> {
 
     fn initialize(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
         self.law.reset();
-        self.integral = Vector3::zeros();
-        self.started = false;
+        self.sampler = Sampler::default();
         self.update_outputs(vars, time)
     }
 
     fn update_outputs(&mut self, vars: &mut Vars, time: f64) -> Result<(), String> {
-        if !self.started {
-            self.hold = vars.vec3(L::VRS.q);
-        }
-        let (r, s) = self.evaluate(vars, time);
-        let tau = laws::limit(self.law.torque(vars, &s), &vars.vec3(L::VRS.tau_max));
-        if tau.iter().any(|x| !x.is_finite()) {
-            return Err(format!("the torque is not finite ({tau:?})"));
-        }
+        let setup = Self::setup(vars);
+        let sample = self.sampler.sample(&setup, &Self::inputs(vars), time);
+        let (r, s) = (sample.reference, sample.sliding);
+        let tau = Sampler::output(&setup, self.law.torque(vars, &s))
+            .map_err(|tau| format!("the torque is not finite ({tau:?})"))?;
         let v = &L::VRS;
         vars.set_vec3(v.tau, &tau);
         vars.set_vec3(v.q_ref, &r.q);
@@ -220,36 +207,30 @@ impl<L: Law> Model for Controller<L> {
     }
 
     fn step(&mut self, vars: &mut Vars, time: f64, h: f64) -> StepResult {
-        if !self.started {
-            self.hold = vars.vec3(L::VRS.q);
-            self.started = true;
-        }
-        let pid = vars.int(L::VRS.surface) == 2;
-        if !pid && L::STATE == 0 {
+        let x = Self::inputs(vars);
+        self.sampler.start(&x);
+        let setup = Self::setup(vars);
+        if setup.surface != Surface::Pid && L::STATE == 0 {
             return StepResult::Done; // nothing integrates
         }
         // The sampled e(t) and S(t), held over the step.
-        let (_, s) = self.evaluate(vars, time);
+        let s = self.sampler.sample(&setup, &x, time).sliding;
         if let Err(why) = self.law.advance(vars, &s, h) {
             return StepResult::Failed(format!("at t = {}: {why}", Num(time)));
         }
-        if !pid {
-            return StepResult::Done;
-        }
-        let integral = self.integral + s.e * h;
-        if integral.iter().any(|x| !x.is_finite()) {
-            return StepResult::Failed(format!(
+        match self.sampler.integrate(&setup, &s, h) {
+            Err(Fault::Integral) => StepResult::Failed(format!(
                 "the integral of the error overflows at t = {time} (e = {:?}): the reference or the measured angles are out of any physical range",
                 s.e.as_slice()
-            ));
+            )),
+            _ => StepResult::Done,
         }
-        self.integral = integral;
-        StepResult::Done
     }
 
     fn save(&self, out: &mut Vec<f64>) {
-        out.extend(self.integral.iter().chain(self.hold.iter()));
-        out.push(self.started as u8 as f64);
+        let p = &self.sampler;
+        out.extend(p.integral.iter().chain(p.hold.iter()));
+        out.push(p.started as u8 as f64);
         self.law.save(out);
     }
 
@@ -275,9 +256,11 @@ impl<L: Law> Model for Controller<L> {
         if !(data[6] == 0.0 || data[6] == 1.0) {
             return Err(format!("the started flag is {}, not 0 or 1", data[6]));
         }
-        self.integral = Vector3::from_column_slice(&data[0..3]);
-        self.hold = Vector3::from_column_slice(&data[3..6]);
-        self.started = data[6] == 1.0;
+        self.sampler = Sampler {
+            integral: Vector3::from_column_slice(&data[0..3]),
+            hold: Vector3::from_column_slice(&data[3..6]),
+            started: data[6] == 1.0,
+        };
         self.law.restore(&data[7..]);
         Ok(())
     }

@@ -2,7 +2,7 @@
 //! tau = tau_eq - k1 |S|^(1/2) sgn(S) + v, dv/dt = -k2 sgn(S), per axis.
 
 use super::controller::{Controller, Law};
-use crate::control::{laws, sliding::Sliding};
+use crate::control::{laws, sampled, sliding::Sliding};
 use crate::fmt::{Num, Nums};
 use crate::model::{ModelInfo, Vars};
 use crate::tables::super_twisting_smc as v;
@@ -39,15 +39,14 @@ impl Law for SuperTwisting {
         self.v = Vector3::zeros();
     }
     fn advance(&mut self, vars: &Vars, s: &Sliding, h: f64) -> Result<(), String> {
-        let next = self.v + laws::super_twisting_rate(s, &vars.vec3(v::K2)) * h;
-        if next.iter().any(|x| !x.is_finite()) {
-            return Err(format!(
+        let k2 = vars.vec3(v::K2);
+        self.v = sampled::super_twisting_advance(&self.v, s, &k2, h).map_err(|_| {
+            format!(
                 "the integral term v overflows (k2 = {} over a step of {} s): k2 h is out of any physical range",
-                Nums(vars.vec3(v::K2).as_slice()),
+                Nums(k2.as_slice()),
                 Num(h)
-            ));
-        }
-        self.v = next;
+            )
+        })?;
         Ok(())
     }
     fn save(&self, out: &mut Vec<f64>) {

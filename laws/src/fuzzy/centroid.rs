@@ -8,16 +8,17 @@
 //! of the half above it go through the same arithmetic (the right half as the left half
 //! of the mirrored aggregate), so mirrored inputs swap the two results exactly.
 
-use super::{Triangle, Variable, MAX_SETS};
+use super::{bounded, Triangle, Variable, MAX_SETS};
+use arrayvec::ArrayVec;
 
 /// An output variable whose sets form a symmetric triangular partition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Partition {
     /// Peaks b_k, ascending; the universe is [b_0, b_last] with b_0 = -b_last.
-    peaks: Vec<f64>,
+    peaks: ArrayVec<f64, MAX_SETS>,
     /// The sets u = 0 is a member of (the centre point of grids with an odd count), with
     /// the degrees.
-    at_centre: Vec<(usize, f64)>,
+    at_centre: ArrayVec<(usize, f64), MAX_SETS>,
     /// The peaks' grid positions for the resolution the engine was made for.
     layout: Layout,
 }
@@ -38,7 +39,8 @@ struct Layout {
 
 impl Layout {
     fn new(peaks: &[f64], points: usize) -> Layout {
-        let (umin, umax) = (peaks[0], peaks[peaks.len() - 1]);
+        let umin = peaks.first().copied().unwrap_or(0.0);
+        let umax = peaks.last().copied().unwrap_or(0.0);
         let scale = (points - 1) as f64 / (umax - umin);
         let mut l = Layout {
             points,
@@ -47,12 +49,15 @@ impl Layout {
             prefix: [Prefix::at(0.0); MAX_SETS],
         };
         let half = 0.5 * (points - 1) as f64;
-        for (k, b) in peaks.iter().enumerate() {
-            l.at[k] = (b - umin) * scale;
-            l.prefix[k] = Prefix::at(min(l.at[k], half));
+        for ((at, prefix), b) in l.at.iter_mut().zip(&mut l.prefix).zip(peaks) {
+            *at = (b - umin) * scale;
+            *prefix = Prefix::at(min(*at, half));
         }
-        for k in 1..peaks.len() {
-            l.inv_width[k - 1] = 1.0 / (l.at[k] - l.at[k - 1]);
+        let widths = l.inv_width.iter_mut().zip(l.at.windows(2));
+        for (w, pair) in widths.take(peaks.len().saturating_sub(1)) {
+            if let [a, b] = *pair {
+                *w = 1.0 / (b - a);
+            }
         }
         l
     }
@@ -65,17 +70,25 @@ impl Partition {
         let s = &v.sets;
         let close = |x: f64, y: f64| (x - y).abs() <= SHAPE * (v.max - v.min);
         let n = s.len();
-        let chained = (0..n.saturating_sub(1))
-            .all(|k| close(s[k].c, s[k + 1].b) && close(s[k + 1].a, s[k].b));
-        let spans = n >= 2 && close(s[0].b, v.min) && close(s[n - 1].b, v.max);
-        let mirrored = close(v.min, -v.max) && (0..n).all(|k| mirror(&s[k], &s[n - 1 - k], close));
-        let peaks: Vec<f64> = s.iter().map(|t| t.b).collect();
+        let chained = s.windows(2).all(|w| match w {
+            [t, u] => close(t.c, u.b) && close(u.a, t.b),
+            _ => false,
+        });
+        let spans = match (s.first(), s.last()) {
+            (Some(first), Some(last)) => n >= 2 && close(first.b, v.min) && close(last.b, v.max),
+            _ => false,
+        };
+        let mirrored = close(v.min, -v.max)
+            && s.iter()
+                .zip(s.iter().rev())
+                .all(|(t, u)| mirror(t, u, close));
+        let peaks: ArrayVec<f64, MAX_SETS> = bounded(s.iter().map(|t| t.b));
         (chained && spans && mirrored).then(|| Partition {
             layout: Layout::new(&peaks, points.max(2)),
             peaks,
-            at_centre: (s.iter().map(|t| t.membership(0.0)).enumerate())
-                .filter(|&(_, mu)| mu > 0.0)
-                .collect(),
+            at_centre: bounded(
+                (s.iter().map(|t| t.membership(0.0)).enumerate()).filter(|&(_, mu)| mu > 0.0),
+            ),
         })
     }
 
@@ -90,15 +103,16 @@ impl Partition {
             other = Layout::new(&self.peaks, points);
             &other
         };
-        let last = self.peaks.len() - 1;
-        let umin = self.peaks[0];
-        let du = (self.peaks[last] - umin) / (points - 1) as f64;
+        let last = self.peaks.len().saturating_sub(1);
+        let umin = self.peaks.first().copied().unwrap_or(0.0);
+        let du = (self.peaks.last().copied().unwrap_or(0.0) - umin) / (points - 1) as f64;
         let half = 0.5 * (points - 1) as f64;
-        let (dl, ml) = half_sums(layout, last, |k| level[k], half);
-        let (dr, mr) = half_sums(layout, last, |k| level[last - k], half);
+        let level_at = |k: usize| level.get(k).copied().unwrap_or(0.0);
+        let (dl, ml) = half_sums(layout, last, level_at, half);
+        let (dr, mr) = half_sums(layout, last, |k| level_at(last.wrapping_sub(k)), half);
         // The centre point u = 0 (odd point counts) weighs in the denominator only.
         let centre = if points % 2 == 1 {
-            let at = |&(k, mu): &(usize, f64)| min(mu, level[k]);
+            let at = |&(k, mu): &(usize, f64)| min(mu, level_at(k));
             self.at_centre.iter().map(at).fold(0.0, max)
         } else {
             0.0
@@ -119,7 +133,9 @@ impl Partition {
 #[inline]
 fn half_sums(l: &Layout, last: usize, level: impl Fn(usize) -> f64, half: f64) -> (f64, f64) {
     let mut sums = Sums::default();
-    for k in 0..last {
+    // (last < MAX_SETS: the bound only shows it to the compiler, which then drops the
+    // index checks.)
+    for k in 0..last.min(MAX_SETS - 1) {
         if l.at[k] >= half {
             break;
         }

@@ -1,8 +1,8 @@
 //! Reference trajectories: external (from inputs), step, and sine.
 
 use crate::math::Portable;
+use core::f64::consts::PI;
 use nalgebra::Vector3;
-use std::f64::consts::PI;
 
 /// Angle, rate and acceleration of the reference at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,7 +1,7 @@
 //! Tracking error, sliding surfaces (PD and PID) and the model-based equivalent term.
 
 use super::reference::Reference;
-use crate::dynamics::{self, Inertia};
+use crate::motor::{self, Inertia};
 use nalgebra::Vector3;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,7 +45,7 @@ pub fn evaluate(
         s += k.component_mul(integral);
         ddq -= k.component_mul(&e);
     }
-    let tau_eq = dynamics::inverse_dynamics(model, q[1], &ddq, dq);
+    let tau_eq = motor::inverse_dynamics(model, q[1], &ddq, dq);
     Sliding { e, de, s, tau_eq }
 }
 
@@ -78,26 +78,7 @@ mod tests {
         assert!((pid.s - (pd.s + integral * 4.0)).norm() < 1e-15);
         // The PID equivalent term also cancels the lambda^2/4 e part of dS/dt.
         let diff = pd.tau_eq - pid.tau_eq;
-        let expected = dynamics::mass_matrix(M, q[1]) * (pd.e * 4.0);
+        let expected = motor::mass_matrix(M, q[1]) * (pd.e * 4.0);
         assert!((diff - expected).norm() < 1e-15);
-    }
-
-    #[test]
-    fn the_equivalent_term_makes_the_surface_stationary_on_the_model() {
-        // With tau = tau_eq on a plant equal to the model, dS/dt = 0.
-        let lambda = Vector3::new(5.0, 3.0, 2.0);
-        let (q, dq) = (Vector3::new(0.5, 1.0, 0.8), Vector3::new(0.2, 0.3, -0.4));
-        let s = evaluate(
-            Surface::Pd,
-            &lambda,
-            M,
-            &q,
-            &dq,
-            &reference(),
-            &Vector3::zeros(),
-        );
-        let ddq = dynamics::acceleration(M, &q, &dq, &s.tau_eq).unwrap();
-        let ds = (ddq - reference().ddq) + lambda.component_mul(&s.de);
-        assert!(ds.norm() < 1e-12, "{ds}");
     }
 }

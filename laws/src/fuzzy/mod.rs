@@ -7,10 +7,23 @@
 
 mod centroid;
 
+use crate::math::{clamp, Portable};
+use arrayvec::ArrayVec;
 use centroid::Partition;
 
 /// Most sets per variable the engine handles (stack arrays size).
 pub const MAX_SETS: usize = 16;
+
+/// The first N items, in place (no heap, and no panic where there are more).
+fn bounded<T, const N: usize>(items: impl IntoIterator<Item = T>) -> ArrayVec<T, N> {
+    let mut v = ArrayVec::new();
+    for x in items {
+        if v.try_push(x).is_err() {
+            break;
+        }
+    }
+    v
+}
 
 /// Longest stretch of the output grid aggregated in a stack buffer (the default resolution
 /// needs at most 101); longer stretches are scanned point by point instead.
@@ -108,12 +121,23 @@ fn centroid_sums(
     (num, den)
 }
 
+/// The sets of one variable: at most MAX_SETS, kept in place (no heap).
+pub type Sets = ArrayVec<Triangle, MAX_SETS>;
+
 /// A linguistic variable: a universe of discourse and its fuzzy sets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
     pub min: f64,
     pub max: f64,
-    pub sets: Vec<Triangle>,
+    pub sets: Sets,
+}
+
+impl Variable {
+    /// The variable with the sets `sets`; None if there are more than MAX_SETS.
+    pub fn new(min: f64, max: f64, sets: &[Triangle]) -> Option<Variable> {
+        let sets = Sets::try_from(sets).ok()?;
+        Some(Variable { min, max, sets })
+    }
 }
 
 /// The rule base as a table: `rules[j][i]` is the output set of the rule
@@ -123,7 +147,9 @@ pub struct Mamdani {
     x1: Variable,
     x2: Variable,
     output: Variable,
-    rules: Vec<Vec<usize>>,
+    /// How many rules each row of the table has (None: a row, or the table, longer than
+    /// MAX_SETS, or a set index above 255: `validate` refuses the engine).
+    row_lengths: Option<ArrayVec<u8, MAX_SETS>>,
     /// Output grid points for one resolution, made ahead so that evaluations need not
     /// compute them.
     grid: Grid,
@@ -133,15 +159,19 @@ pub struct Mamdani {
     /// The inputs ready for evaluation, and the rule table flat (row j: x2 is set j).
     in1: Input,
     in2: Input,
-    table: Vec<u8>,
+    table: [u8; MAX_SETS * MAX_SETS],
 }
+
+/// Most output grid points kept precomputed (the default resolution needs 101); finer
+/// grids compute their points as they go, with the same arithmetic.
+const GRID: usize = SCAN;
 
 /// The output grid of `points` points over [min, max], precomputed.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Grid {
     min: f64,
     max: f64,
-    values: Vec<f64>,
+    values: ArrayVec<f64, GRID>,
 }
 
 /// Grid point p of n over [umin, umax], as ((m - p) umin + p umax) / m with m = n - 1:
@@ -192,7 +222,7 @@ impl Ramp {
 struct Input {
     min: f64,
     max: f64,
-    ramps: Vec<Ramp>,
+    ramps: ArrayVec<Ramp, MAX_SETS>,
 }
 
 impl Input {
@@ -200,7 +230,7 @@ impl Input {
         Input {
             min: v.min,
             max: v.max,
-            ramps: v.sets.iter().map(Ramp::new).collect(),
+            ramps: bounded(v.sets.iter().map(Ramp::new)),
         }
     }
     /// The non-zero memberships of `x` (clipped to the universe): the sets' indices in
@@ -208,7 +238,7 @@ impl Input {
     /// takes 16 bytes, and the arrays are zeroed on every evaluation.)
     #[inline]
     fn fuzzify(&self, x: f64, set: &mut [u8; MAX_SETS], mu: &mut [f64; MAX_SETS]) -> usize {
-        let x = x.clamp(self.min, self.max);
+        let x = clamp(x, self.min, self.max);
         let mut n = 0;
         for (i, r) in self.ramps.iter().enumerate() {
             let m = r.membership(x);
@@ -224,17 +254,34 @@ impl Input {
 
 impl Mamdani {
     /// The engine, with its output grid precomputed for `resolution` points (evaluations
-    /// at other resolutions compute theirs as they go).
+    /// at other resolutions compute theirs as they go). `rules[j][i]` is the output set of
+    /// the rule "if x1 is set i and x2 is set j"; `validate` checks the shape.
     pub fn new(
         x1: Variable,
         x2: Variable,
         output: Variable,
-        rules: Vec<Vec<usize>>,
+        rules: &[&[usize]],
         resolution: usize,
     ) -> Mamdani {
         let partition = Partition::of(&output, resolution);
-        // Set indices fit in a byte (MAX_SETS); `validate` reports larger tables.
-        let table = rules.iter().flatten().map(|&k| k.min(255) as u8).collect();
+        let mut table = [0u8; MAX_SETS * MAX_SETS];
+        let mut lengths = ArrayVec::new();
+        let mut at = 0;
+        for row in rules {
+            // Set indices fit in a byte (MAX_SETS); `validate` reports larger tables.
+            let fits = lengths.try_push(row.len().min(255) as u8).is_ok()
+                && row.len() <= MAX_SETS
+                && row.iter().all(|&k| k < 256);
+            if !fits {
+                lengths.clear();
+                break;
+            }
+            for (slot, &k) in table.iter_mut().skip(at).zip(row.iter()) {
+                *slot = k as u8;
+            }
+            at += row.len();
+        }
+        let row_lengths = (lengths.len() == rules.len()).then_some(lengths);
         Mamdani {
             in1: Input::new(&x1),
             in2: Input::new(&x2),
@@ -242,7 +289,7 @@ impl Mamdani {
             x1,
             x2,
             output,
-            rules,
+            row_lengths,
             grid: Grid::default(),
             partition,
         }
@@ -253,9 +300,13 @@ impl Mamdani {
         let n = resolution.max(2);
         let m = (n - 1) as f64;
         let (umin, umax) = (self.output.min, self.output.max);
-        let values = (0..n)
-            .map(|p| grid_point(umin, umax, m, 1.0 / m, p))
-            .collect();
+        let mut values = ArrayVec::new();
+        if n <= GRID {
+            for p in 0..n {
+                // (n <= GRID: every point fits)
+                let _ = values.try_push(grid_point(umin, umax, m, 1.0 / m, p));
+            }
+        }
         self.grid = Grid {
             min: umin,
             max: umax,
@@ -264,29 +315,33 @@ impl Mamdani {
         self
     }
 
+    /// How many rules the table has.
+    pub fn rule_count(&self) -> usize {
+        let rows = self.row_lengths.as_ref();
+        rows.map_or(0, |r| r.iter().map(|&n| n as usize).sum())
+    }
+
     /// Checks the shape: set counts within MAX_SETS, a complete table of valid outputs.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), &'static str> {
         for v in [&self.x1, &self.x2, &self.output] {
-            if v.sets.is_empty()
-                || v.sets.len() > MAX_SETS
-                || v.min >= v.max
-                || v.min.is_nan()
-                || v.max.is_nan()
-            {
-                return Err("each variable needs 1..=16 sets and min < max".into());
+            if v.sets.is_empty() || v.min >= v.max || v.min.is_nan() || v.max.is_nan() {
+                return Err("each variable needs 1..=16 sets and min < max");
             }
             if v.sets.iter().any(|t| !(t.a < t.b && t.b < t.c)) {
-                return Err("every triangle needs a < b < c".into());
+                return Err("every triangle needs a < b < c");
             }
         }
-        let complete = self.rules.len() == self.x2.sets.len()
-            && self.rules.iter().all(|row| {
-                row.len() == self.x1.sets.len() && row.iter().all(|&k| k < self.output.sets.len())
-            });
+        let (width, outputs) = (self.x1.sets.len(), self.output.sets.len());
+        let complete = self.row_lengths.as_ref().is_some_and(|rows| {
+            rows.len() == self.x2.sets.len() && rows.iter().all(|&n| n as usize == width)
+        }) && self.table[..]
+            .iter()
+            .take(self.rule_count())
+            .all(|&k| (k as usize) < outputs);
         if complete {
             Ok(())
         } else {
-            Err("the rule table must have one valid output set per input pair".into())
+            Err("the rule table must have one valid output set per input pair")
         }
     }
 
@@ -302,9 +357,10 @@ impl Mamdani {
         let width = self.in1.ramps.len();
         // Clip level of each output set: max over the fired rules of min(antecedents).
         let mut level = [0.0f64; MAX_SETS];
-        for (&j, &mu2) in s2[..n2].iter().zip(&m2[..n2]) {
-            for (&i, &mu1) in s1[..n1].iter().zip(&m1[..n1]) {
-                let k = self.table[j as usize * width + i as usize] as usize % MAX_SETS;
+        for (&j, &mu2) in s2.iter().zip(&m2).take(n2) {
+            for (&i, &mu1) in s1.iter().zip(&m1).take(n1) {
+                let rule = self.table.get(j as usize * width + i as usize);
+                let k = rule.copied().unwrap_or(0) as usize % MAX_SETS;
                 let fire = if mu1 < mu2 { mu1 } else { mu2 };
                 level[k] = if fire > level[k] { fire } else { level[k] };
             }
@@ -314,7 +370,8 @@ impl Mamdani {
             return 0.0;
         }
         if let Some(p) = &self.partition {
-            return p.centroid(&level[..self.output.sets.len()], resolution);
+            let sets = level.get(..self.output.sets.len()).unwrap_or(&level);
+            return p.centroid(sets, resolution);
         }
         self.scanned_centroid(&level, resolution)
     }
@@ -330,26 +387,26 @@ impl Mamdani {
         let mut active = [Clipped::default(); MAX_SETS];
         let mut n_active = 0;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (k, s) in self.output.sets.iter().enumerate() {
-            if level[k] > 0.0 {
-                active[n_active] = Clipped::new(s, level[k]);
+        for (s, &lk) in self.output.sets.iter().zip(level) {
+            if let Some(slot) = active.get_mut(n_active).filter(|_| lk > 0.0) {
+                *slot = Clipped::new(s, lk);
                 n_active += 1;
                 lo = lo.min(s.a);
                 hi = hi.max(s.c);
             }
         }
-        let active = &active[..n_active];
+        let active = active.get(..n_active).unwrap_or(&[]);
         let (umin, umax) = (self.output.min, self.output.max);
         let n = resolution.max(2);
         let m = (n - 1) as f64;
         let inv_m = 1.0 / m;
         let du = (umax - umin) * inv_m;
-        let first = (((lo - umin) / du).floor().max(0.0)) as usize;
-        let last = ((((hi - umin) / du).ceil()) as usize).min(n - 1);
+        let first = (((lo - umin) / du).floor_p().max(0.0)) as usize;
+        let last = ((((hi - umin) / du).ceil_p()) as usize).min(n - 1);
         let cached = self.grid.values.len() == n && self.grid.min == umin && self.grid.max == umax;
         let grid = |p: usize| {
             if cached {
-                self.grid.values[p]
+                self.grid.values.get(p).copied().unwrap_or(0.0)
             } else {
                 grid_point(umin, umax, m, inv_m, p)
             }
@@ -359,23 +416,21 @@ impl Mamdani {
             // Aggregate set by set over each set's own stretch of the grid (a point lies in
             // the support of at most two neighbouring sets), then sum.
             let mut us = [0.0f64; SCAN];
-            if cached {
-                us[..span].copy_from_slice(&self.grid.values[first..=last]);
-            } else {
-                for (p, u) in (first..=last).zip(us.iter_mut()) {
-                    *u = grid(p);
-                }
+            for (p, u) in (first..=last).zip(us.iter_mut()) {
+                *u = grid(p);
             }
             let mut agg = [0.0f64; SCAN];
             for s in active {
-                let from = (((s.a - umin) / du).ceil().max(first as f64)) as usize;
-                let to = ((((s.c - umin) / du).floor()) as usize).min(last);
-                for p in from..=to {
-                    let x = &mut agg[p - first];
-                    *x = x.max(s.at(us[p - first]));
+                let from = (((s.a - umin) / du).ceil_p().max(first as f64)) as usize;
+                let to = ((((s.c - umin) / du).floor_p()) as usize).min(last);
+                let stretch = agg.iter_mut().zip(&us).skip(from.wrapping_sub(first));
+                for (x, &u) in stretch.take((to + 1).saturating_sub(from)) {
+                    *x = x.max(s.at(u));
                 }
             }
-            centroid_sums(first, last, |p| us[p - first], |p| agg[p - first])
+            let at =
+                |v: &[f64; SCAN], p: usize| v.get(p.wrapping_sub(first)).copied().unwrap_or(0.0);
+            centroid_sums(first, last, |p| at(&us, p), |p| at(&agg, p))
         } else {
             centroid_sums(first, last, grid, |p| {
                 active.iter().fold(0.0f64, |mu, s| mu.max(s.at(grid(p))))
@@ -410,17 +465,13 @@ pub fn pd_like() -> Mamdani {
 /// section 4 and tests/fuzzy_paper.rs).
 pub fn pd_like_with(support: OutputSupport) -> Mamdani {
     // Centres -0.1 + k/30, written (k - 3)/30 so that they are exactly symmetric about 0.
-    let e_sets = (0..7)
-        .map(|k| Triangle::centred((k as f64 - 3.0) / 30.0, 1.0 / 30.0))
-        .collect();
-    let de_sets = vec![
+    let e_sets = bounded((0..7).map(|k| Triangle::centred((k as f64 - 3.0) / 30.0, 1.0 / 30.0)));
+    let de_sets = bounded([
         Triangle::new(-2.0, -1.0, -0.2),
         Triangle::new(-0.8, 0.0, 0.8),
         Triangle::new(0.2, 1.0, 2.0),
-    ];
-    let out_sets = (0..7)
-        .map(|k| Triangle::centred(-1.5 + 0.5 * k as f64, 0.5))
-        .collect();
+    ]);
+    let out_sets = bounded((0..7).map(|k| Triangle::centred(-1.5 + 0.5 * k as f64, 0.5)));
     // Sets in ascending order: e NB..PB = 0..6, de N Z P = 0..2, output NB..PB = 0..6.
     // The spec's table (docs/spec.md section 4) lists e from PB down to NB; here each row runs from e = NB up to PB.
     const NB: usize = 0;
@@ -430,10 +481,10 @@ pub fn pd_like_with(support: OutputSupport) -> Mamdani {
     const PS: usize = 4;
     const PM: usize = 5;
     const PB: usize = 6;
-    let rules = vec![
-        vec![PB, PB, PB, PB, PM, PS, Z], // de = N
-        vec![PB, PM, PS, Z, NS, NM, NB], // de = Z
-        vec![Z, NS, NM, NB, NB, NB, NB], // de = P
+    let rules: [&[usize]; 3] = [
+        &[PB, PB, PB, PB, PM, PS, Z], // de = N
+        &[PB, PM, PS, Z, NS, NM, NB], // de = Z
+        &[Z, NS, NM, NB, NB, NB, NB], // de = P
     ];
     Mamdani::new(
         Variable {
@@ -459,7 +510,7 @@ pub fn pd_like_with(support: OutputSupport) -> Mamdani {
             },
             sets: out_sets,
         },
-        rules,
+        &rules,
         101,
     )
 }
@@ -471,7 +522,7 @@ mod tests {
     #[test]
     fn the_pd_like_engine_is_well_formed() {
         assert_eq!(pd_like().validate(), Ok(()));
-        assert_eq!(pd_like().rules.iter().map(Vec::len).sum::<usize>(), 21);
+        assert_eq!(pd_like().rule_count(), 21);
     }
 
     #[test]
@@ -569,10 +620,11 @@ mod tests {
         // An engine whose input sets do not cover the whole universe.
         let f = pd_like();
         let x1 = Variable {
-            sets: vec![Triangle::new(0.05, 0.07, 0.09); 7],
+            sets: [Triangle::new(0.05, 0.07, 0.09); 7].into_iter().collect(),
             ..f.x1.clone()
         };
-        let f = Mamdani::new(x1, f.x2, f.output, f.rules, 101);
+        let rules: [&[usize]; 3] = [&[3; 7], &[3; 7], &[3; 7]];
+        let f = Mamdani::new(x1, f.x2, f.output, &rules, 101);
         assert_eq!(f.infer(-0.05, 0.0, 101), 0.0);
     }
 

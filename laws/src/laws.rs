@@ -2,6 +2,7 @@
 
 use super::sliding::Sliding;
 use crate::fuzzy::Mamdani;
+use crate::math::{clamp, Portable};
 use nalgebra::Vector3;
 
 /// sgn with sgn(0) = 0.
@@ -17,12 +18,12 @@ pub fn sgn(x: f64) -> f64 {
 
 /// sat(x) = clamp(x, -1, 1).
 pub fn sat(x: f64) -> f64 {
-    x.clamp(-1.0, 1.0)
+    clamp(x, -1.0, 1.0)
 }
 
 /// Clamps each axis to +-limit where the limit is > 0 (0 = unlimited).
 pub fn limit(tau: Vector3<f64>, tau_max: &Vector3<f64>) -> Vector3<f64> {
-    tau.zip_map(tau_max, |t, m| if m > 0.0 { t.clamp(-m, m) } else { t })
+    tau.zip_map(tau_max, |t, m| if m > 0.0 { clamp(t, -m, m) } else { t })
 }
 
 /// Conventional SMC: tau = tau_eq - K sgn(S).
@@ -43,7 +44,7 @@ pub fn pd_parallel(s: &Sliding, ka: &Vector3<f64>, kb: &Vector3<f64>) -> Vector3
 /// Super-twisting (a second-order sliding mode): tau = tau_eq - k1 |S|^(1/2) sgn(S) + v,
 /// with v the integral of -k2 sgn(S) (`super_twisting_rate`).
 pub fn super_twisting(s: &Sliding, k1: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
-    s.tau_eq - k1.component_mul(&s.s.map(|x| x.abs().sqrt() * sgn(x))) + v
+    s.tau_eq - k1.component_mul(&s.s.map(|x| x.abs().sqrt_p() * sgn(x))) + v
 }
 
 /// dv/dt = -k2 sgn(S) of the super-twisting law.
