@@ -28,7 +28,7 @@ def normal(seed: int, k: int, i: int) -> float:
 
 
 def to_rounding(got, want, std) -> bool:
-    """Equal up to rounding: the FMU's ln and cos come from the libm crate (src/math.rs),
+    """Equal up to rounding: the FMU's ln and cos come from the libm crate (laws/src/math.rs),
     Python's from the C library, and the two may round their last bit apart; through
     std * sqrt(-2 ln(1 - u)) * cos(2 pi u') that is a few ulps of std (16 eps std allowed)."""
     got, want = np.asarray(got, dtype=float), np.asarray(want, dtype=float)

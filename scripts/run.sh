@@ -16,6 +16,10 @@ t1=$SECONDS
 cargo run --release --bin package 2>&1 | tee -a "$log"
 "$SMCSTUDY" capabilities
 t_package=$((SECONDS - t1))
+echo "== the laws as firmware (host and emulated Cortex-M4F)"
+t3=$SECONDS
+"$SMCSTUDY" firmware 2>&1 | tee -a "$log"
+t_firmware=$((SECONDS - t3))
 echo "== running the study"
 # stderr straight to the terminal: the sweeps' progress line shows there (and nowhere else).
 "$SMCSTUDY" study "$@" | tee -a "$log"
@@ -28,6 +32,7 @@ echo "== where the main job's time went (s)"
 echo "  setup (Python venv, Debian packages, cross toolchains): $t_setup"
 echo "  packaging, all platforms: $t_package"
 sed -n 's/^== \([A-Za-z0-9_-]*\) library built in \([0-9.]*\) s$/    building the \1 library: \2/p' "$log"
+echo "  the firmware: the library, replays, loops through the board and its cost: $t_firmware"
 sed -n 's/^time: \(study\|sweep\) \([0-9.]*\) s$/  the \1: \2/p' "$log"
 sed -n 's/^-- \([0-9.]*\) s: \(.*\)$/    \2: \1/p' "$log"
 echo "  the FMI Cross-Check tree: $t_cross"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite: packaging, Rust unit / C-ABI / importer tests, the hostile
-# importer, valgrind, coverage-guided fuzzing, then the packaged FMUs under fmpy (pytest).
+# The whole test suite: packaging, Rust unit / C-ABI / importer tests (the FMU library, the
+# law crate and its firmware C API), the hostile importer, valgrind, coverage-guided
+# fuzzing, then the packaged FMUs under fmpy and the firmware on the emulated board (pytest).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -27,7 +28,7 @@ stage "cargo test"
 rm -f target/hostile-summary.txt
 # Backstop time limits: the suites limit their own cases (the hostile runner per case and
 # per group, libFuzzer per input); a hang anywhere else still ends the run.
-timeout 1800 cargo test --release
+timeout 1800 cargo test --release --workspace
 stage "hostile-importer summary"
 cat target/hostile-summary.txt
 stage "valgrind memcheck"

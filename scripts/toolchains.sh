@@ -27,7 +27,10 @@ if ! rustup toolchain list | grep -q "^$host_rust-"; then
   fi
 fi
 missing=()
-wanted=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 lld-22 llvm-22)
+# The firmware (docs/firmware.md): the Arm bare-metal gcc with newlib (semihosting) and the
+# emulated board, qemu's mps2-an386.
+wanted=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 lld-22 llvm-22
+        gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm)
 [ "${1:-}" = test ] && wanted+=(wine64 gcc-aarch64-linux-gnu qemu-user-static)
 for p in "${wanted[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
@@ -37,6 +40,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   sudo=""; [ "$(id -u)" = 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+# The firmware library's target, for the host toolchain (where that is a link to the stable
+# toolchain, rustup adds it there).
+firmware_target=thumbv7em-none-eabihf
+if [ ! -d "$(rustup run "$host_rust" rustc --print sysroot)/lib/rustlib/$firmware_target" ]; then
+  echo "== adding the Rust target $firmware_target"
+  rustup target add --toolchain "$host_rust" "$firmware_target" 2>/dev/null ||
+    rustup target add --toolchain stable "$firmware_target"
 fi
 # cargo-zigbuild and `python3 -m ziglang` from the venv.
 PATH="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/.venv/bin:$PATH"

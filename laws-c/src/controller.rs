@@ -2,6 +2,9 @@
 //! once per sample. Each step does what the controller FMU does at a communication point
 //! t: the torque from the inputs at t, then the state advanced over the step h.
 
+// A build with no law at all (the baseline of docs/firmware.md's size table) uses none of it.
+#![cfg_attr(no_law, allow(unused, unreachable_code))]
+
 use crate::params::{Error, SmcParams};
 use nalgebra::Vector3;
 #[cfg(feature = "fuzzy-smc")]
@@ -30,6 +33,9 @@ enum Law {
     PdParallel(Vector3<f64>, Vector3<f64>),
     #[cfg(feature = "fuzzy-smc")]
     Fuzzy(FuzzyGains, Mamdani),
+    /// No law built in: every init is refused (SMC_ERR_LAW).
+    #[cfg(no_law)]
+    None,
     #[cfg(feature = "super-twisting-smc")]
     SuperTwisting {
         k1: Vector3<f64>,
@@ -51,6 +57,8 @@ impl Law {
             Law::Fuzzy(g, engine) => laws::fuzzy(s, g, engine),
             #[cfg(feature = "super-twisting-smc")]
             Law::SuperTwisting { k1, v, .. } => laws::super_twisting(s, k1, v),
+            #[cfg(no_law)]
+            Law::None => Vector3::zeros(),
         }
     }
 }

@@ -59,16 +59,33 @@ fn every_fmu_parameter_is_taken_by_its_name_with_its_start_value() {
             law,
             ..SmcParams::default()
         };
-        let params = info.variables.iter().filter(|v| v.causality == Causality::Parameter);
+        let params = info
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter);
         let mut count = 0;
         for v in params {
-            assert_eq!(set(&mut q, v.name, v.start), SMC_OK, "{} {}", info.identifier, v.name);
+            assert_eq!(
+                set(&mut q, v.name, v.start),
+                SMC_OK,
+                "{} {}",
+                info.identifier,
+                v.name
+            );
             count += 1;
         }
         assert!(count >= 20, "{}: {count} parameters", info.identifier);
-        assert_eq!(p, q, "{}: the defaults are the start values", info.identifier);
+        assert_eq!(
+            p, q,
+            "{}: the defaults are the start values",
+            info.identifier
+        );
         // Another law's parameter is not this one's.
-        let other = if law == SMC_LAW_FUZZY_SMC { "k1[1]" } else { "Kf[1]" };
+        let other = if law == SMC_LAW_FUZZY_SMC {
+            "k1[1]"
+        } else {
+            "Kf[1]"
+        };
         assert_eq!(set(&mut q, other, 1.0), SMC_ERR_NAME, "{}", info.identifier);
     }
 }
@@ -77,20 +94,47 @@ fn every_fmu_parameter_is_taken_by_its_name_with_its_start_value() {
 fn ranges_are_the_fmus() {
     for (law, info) in infos() {
         let mut p = defaults(law);
-        for v in info.variables.iter().filter(|v| v.causality == Causality::Parameter) {
+        for v in info
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+        {
             if let Some(min) = v.min.filter(|m| m.is_finite()) {
-                let below = if min == 0.0 { -1e-300 } else { min - min.abs() * 1e-9 - 1.0 };
-                assert_eq!(set(&mut p, v.name, below), SMC_ERR_VALUE, "{} below min", v.name);
+                let below = if min == 0.0 {
+                    -1e-300
+                } else {
+                    min - min.abs() * 1e-9 - 1.0
+                };
+                assert_eq!(
+                    set(&mut p, v.name, below),
+                    SMC_ERR_VALUE,
+                    "{} below min",
+                    v.name
+                );
             }
             if let Some(max) = v.max.filter(|m| m.is_finite()) {
-                assert_eq!(set(&mut p, v.name, max + 1.0), SMC_ERR_VALUE, "{} above max", v.name);
+                assert_eq!(
+                    set(&mut p, v.name, max + 1.0),
+                    SMC_ERR_VALUE,
+                    "{} above max",
+                    v.name
+                );
             }
-            assert_eq!(set(&mut p, v.name, f64::NAN), SMC_ERR_VALUE, "{} NaN", v.name);
+            assert_eq!(
+                set(&mut p, v.name, f64::NAN),
+                SMC_ERR_VALUE,
+                "{} NaN",
+                v.name
+            );
             assert_eq!(set(&mut p, v.name, v.start), SMC_OK);
         }
     }
     let mut p = defaults(SMC_LAW_SMC);
-    assert_eq!(set(&mut p, "surface", 1.5), SMC_ERR_VALUE, "an Integer takes whole numbers");
+    assert_eq!(
+        set(&mut p, "surface", 1.5),
+        SMC_ERR_VALUE,
+        "an Integer takes whole numbers"
+    );
     assert_eq!(set(&mut p, "lambda[4]", 1.0), SMC_ERR_NAME);
     assert_eq!(set(&mut p, "lambda[0]", 1.0), SMC_ERR_NAME);
     assert_eq!(set(&mut p, "lambda[x]", 1.0), SMC_ERR_NAME);
@@ -171,7 +215,11 @@ fn bad_inputs_give_zeros_and_leave_the_state() {
             }
             let (ra, rb) = (step(&mut a, t, &x), step(&mut b, t, &x));
             assert_eq!(ra.0, SMC_OK);
-            assert_eq!(ra.1.tau.map(f64::to_bits), rb.1.tau.map(f64::to_bits), "law {law}");
+            assert_eq!(
+                ra.1.tau.map(f64::to_bits),
+                rb.1.tau.map(f64::to_bits),
+                "law {law}"
+            );
         }
     }
 }
@@ -184,8 +232,14 @@ fn an_overflowing_state_is_refused_and_kept() {
     assert_eq!(unsafe { smc_init(&mut *c, &p) }, SMC_OK);
     let x = inputs(0.9);
     let mut out = SmcOutputs::default();
-    assert_eq!(unsafe { smc_step(&mut *c, 0.0, 10.0, &x, &mut out) }, SMC_OK);
-    assert_eq!(unsafe { smc_step(&mut *c, 0.0, 10.0, &x, &mut out) }, SMC_ERR_OVERFLOW);
+    assert_eq!(
+        unsafe { smc_step(&mut *c, 0.0, 10.0, &x, &mut out) },
+        SMC_OK
+    );
+    assert_eq!(
+        unsafe { smc_step(&mut *c, 0.0, 10.0, &x, &mut out) },
+        SMC_ERR_OVERFLOW
+    );
     assert_eq!(out.tau, [0.0; 3]);
 }
 

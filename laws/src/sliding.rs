@@ -81,4 +81,18 @@ mod tests {
         let expected = motor::mass_matrix(M, q[1]) * (pd.e * 4.0);
         assert!((diff - expected).norm() < 1e-15);
     }
+
+    #[test]
+    fn the_equivalent_term_makes_the_surface_stationary_on_the_model() {
+        // With tau = tau_eq on a plant equal to the model, dS/dt = 0: the plant's ddq
+        // from H^-1 (tau - B v1 - C v2), by a general inverse.
+        let lambda = Vector3::new(5.0, 3.0, 2.0);
+        let (q, dq) = (Vector3::new(0.5, 1.0, 0.8), Vector3::new(0.2, 0.3, -0.4));
+        let zero = Vector3::zeros();
+        let s = evaluate(Surface::Pd, &lambda, M, &q, &dq, &reference(), &zero);
+        let h = motor::mass_matrix(M, q[1]).try_inverse().unwrap();
+        let ddq = h * (s.tau_eq - motor::velocity_terms(M, q[1], &dq));
+        let ds = (ddq - reference().ddq) + lambda.component_mul(&s.de);
+        assert!(ds.norm() < 1e-12, "{ds}");
+    }
 }

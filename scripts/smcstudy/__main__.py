@@ -13,6 +13,7 @@ scripts/venv.sh does; or with `scripts/` on PYTHONPATH).
     parasitic      every law with the Actuator and Sensor FMUs in the loop, against the ideal loop
     cross-check    the FMI Cross-Check submission of the FMUs (target/cross-check, docs/conformance.md)
     checkers       fmuCheck and fmusim on every FMU (--tools DIR), the table of docs/conformance.md
+    firmware       the laws as firmware: replayed on the host and an emulated Cortex-M4F, in the loop, and their cost (docs/firmware.md)
     dist           the downloadable FMU set with SHA256SUMS, the docs as HTML and the CHANGELOG (target/dist)
 
 Each command has its own --help."""
@@ -32,6 +33,7 @@ COMMANDS = {
     "cross-check": ("smcstudy.crosscheck.command", "main"),
     "dist": ("smcstudy.reports.dist", "main"),
     "checkers": ("smcstudy.crosscheck.external", "main"),
+    "firmware": ("smcstudy.firmware.command", "main"),
 }
 
 

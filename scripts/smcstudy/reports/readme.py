@@ -20,7 +20,8 @@ BLOCKS = ROOT / "results" / "blocks"
 WHERE = {"capabilities": DOCS / "platforms.md", "study": DOCS / "results.md", "answer": README,
          "sweep": DOCS / "sweep.md",
          "sweep-bench": DOCS / "sweep.md", "bench": DOCS / "performance.md",
-         "cross-check": DOCS / "conformance.md", "checkers": DOCS / "conformance.md"}
+         "cross-check": DOCS / "conformance.md", "checkers": DOCS / "conformance.md",
+         "firmware": DOCS / "firmware.md"}
 
 
 def pattern(name):
