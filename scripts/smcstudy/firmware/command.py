@@ -1,6 +1,7 @@
 """`smcstudy firmware`: builds the firmware C library and the replay program for the host and
-the emulated board, replays every law's FMU loops into both, runs every law in the loop on
-the board, measures the cost, and writes the tables of docs/firmware.md (the firmware block).
+the emulated boards (Cortex-M4F and M7), replays every law's FMU loops into all three, runs
+every law in the loop on the M4F board, measures the cost, and writes the tables of
+docs/firmware.md (the firmware block).
 
     python -m smcstudy firmware [--print] [--no-sizes]
 """
@@ -18,8 +19,8 @@ def check_tools():
 
 
 def replay_all():
-    """Per law and scenario: the FMU loop's recording replayed on the host and on the board
-    (with the cost counter), and the loop closed through the board."""
+    """Per law and scenario: the FMU loop's recording replayed on the host and on both boards
+    (with the cost counter), and the loop closed through the M4F board."""
     out = {}
     for c in models.CONTROLLERS:
         for s in record.SCENARIOS:
@@ -67,7 +68,7 @@ def block(res, images):
               "on the Cortex-M4F also the code and static memory "
               "the library takes in the replay image when built with that law alone (from the linker's map: the law, "
               "surfaces and tau_eq, libm and the software double arithmetic); the stack one step used at most. "
-              f"The controller's storage is the caller's: {cost.STORAGE} bytes for any law.", ""]
+              f"The controller's storage is the caller's: {cost.storage()} bytes for any law.", ""]
     lines += cost.table(per_step, per_step_m7, images, stack)
     return "\n".join(lines)
 
@@ -75,7 +76,7 @@ def block(res, images):
 def main(argv):
     from smcstudy.core.cli import Parser
     from smcstudy.reports import readme
-    ap = Parser(prog="smcstudy firmware", description=__doc__.splitlines()[0])
+    ap = Parser(prog="python -m smcstudy firmware", description=__doc__.split("\n\n")[0])
     ap.add_argument("--print", action="store_true", help="print the block instead of rewriting docs/firmware.md")
     ap.add_argument("--no-sizes", action="store_true", help="leave out the per-law images (their sizes read 0)")
     args = ap.parse_args(argv)

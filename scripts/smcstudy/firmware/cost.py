@@ -23,9 +23,10 @@ MHZ = 168
 PERIOD = 1e-3
 
 
-# The bytes of a controller's storage (SMC_CONTROLLER_WORDS in laws-c/include/smc_laws.h).
-STORAGE = 8 * int(re.search(r"#define SMC_CONTROLLER_WORDS (\d+)",
-                            (ROOT / "laws-c" / "include" / "smc_laws.h").read_text()).group(1))
+def storage():
+    """The bytes of a controller's storage (SMC_CONTROLLER_WORDS in laws-c/include/smc_laws.h)."""
+    header = (ROOT / "laws-c" / "include" / "smc_laws.h").read_text()
+    return 8 * int(re.search(r"#define SMC_CONTROLLER_WORDS (\d+)", header).group(1))
 
 
 def instructions(controller, scenario, where="m4", steps=record.STEPS):
