@@ -28,7 +28,12 @@ stage "cargo test"
 rm -f target/hostile-summary.txt
 # Backstop time limits: the suites limit their own cases (the hostile runner per case and
 # per group, libFuzzer per input); a hang anywhere else still ends the run.
-timeout 1800 cargo test --release --workspace
+timeout 1800 cargo test --release
+stage "cargo test: the law crate and its firmware C API"
+# The dev profile: the release profile's fat LTO would link each of their test binaries
+# (cbindgen, the FMU library, proptest) whole, for a minute, to test code the FMUs'
+# release build and the firmware replays (pytest) already run optimized.
+timeout 600 cargo test -p smc-laws -p smc-laws-c
 stage "hostile-importer summary"
 cat target/hostile-summary.txt
 stage "valgrind memcheck"
