@@ -31,9 +31,10 @@ def missing_tools():
     return [t for t in ("qemu-system-arm", "arm-none-eabi-gcc", "make", "cc") if shutil.which(t) is None]
 
 
-def build(features=None, target_dir=None):
-    """The library for the host and the board, then the replay programs (firmware/Makefile).
-    `features`: only those laws in the board library (the size table); into `target_dir`."""
+def build(features=None, target_dir=None, boards=("m4", "m7")):
+    """The library for the boards and the host, then the replay programs (firmware/Makefile).
+    `features`: only those laws in the M4F library (the size table); into `target_dir`.
+    `boards`: which board images to make besides the host's (the tests make the M4F's)."""
     # `cargo rustc --crate-type staticlib`: the static library alone, which cargo then
     # builds with the profile's whole-program LTO (it leaves LTO out when an rlib is built too).
     cargo = ["cargo", "rustc", "--quiet", "-p", "smc-laws-c", "--profile", "firmware", "--crate-type", "staticlib"]
@@ -43,13 +44,19 @@ def build(features=None, target_dir=None):
     if target_dir is not None:
         env["CARGO_TARGET_DIR"] = str(target_dir)
     subprocess.run(cargo[:3] + ["--target", TARGET] + cargo[3:], cwd=ROOT, check=True, env=env)
-    if features is None:
-        subprocess.run(cargo, cwd=ROOT, check=True, env=env)
+    if features is not None:
+        return
+    # The host library without LTO (`cargo build` makes the rlib too): size does not matter
+    # there, and LTO over std would cost the tests half a minute.
+    subprocess.run(["cargo", "build", "--quiet", "-p", "smc-laws-c", "--profile", "firmware"], cwd=ROOT,
+                   check=True, env=env)
+    if "m7" in boards:
         # (The target's own variable: it replaces .cargo/config.toml's flags, repeated here.)
         m7 = {**env, "CARGO_TARGET_DIR": str(M7_TARGET_DIR),
               "CARGO_TARGET_THUMBV7EM_NONE_EABIHF_RUSTFLAGS": M7_RUSTFLAGS}
         subprocess.run(cargo[:3] + ["--target", TARGET] + cargo[3:], cwd=ROOT, check=True, env=m7)
-        subprocess.run(["make", "--quiet", "-C", str(ROOT / "firmware")], check=True)
+    images = [str(HOST)] + [str(BOARDS[b][0]) for b in boards]
+    subprocess.run(["make", "--quiet", "-C", str(ROOT / "firmware")] + images, check=True)
 
 
 def qemu(elf, args, icount=None, machine=MACHINE):
