@@ -31,6 +31,7 @@ def replay_all():
                 raw, ticks = board.run("m4", data, d, ticks=True)
                 raw7, ticks7 = board.run("m7", data, d, ticks=True)
             m4, m7 = replayfile.outputs(raw), replayfile.outputs(raw7)
+            (n4, stack), n7 = cost.decode(ticks), cost.decode(ticks7)[0]
             loop = pil.closed_loop(c, s)
             out[c, s] = {
                 "steps": len(rec["t"]),
@@ -39,9 +40,9 @@ def replay_all():
                 "board_S": record.equal_bits(m4[1], rec["S"]),
                 "m7": record.equal_bits(m7[0], rec["tau"]),
                 "pil": min(record.equal_bits(loop[k], rec[k]) for k in ("q", "dq", "tau")),
-                "instructions": cost.decode(ticks)[0],
-                "stack": cost.decode(ticks)[1],
-                "instructions_m7": cost.decode(ticks7)[0],
+                "instructions": n4,
+                "stack": stack,
+                "instructions_m7": n7,
             }
     return out
 
